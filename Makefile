@@ -1,0 +1,35 @@
+# Thin porcelain over cmake, ctest, the pipeline programs and gnuplot.
+# `make figures` and `make test` do all set-up on a fresh Debian 12 machine.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+PRESET ?= release
+export BUILD
+
+.PHONY: all setup build test test-all test-unit figures clean format
+all: build
+
+setup:
+	@sh pipeline/bootstrap.sh
+
+build: setup
+	@test -f $(BUILD)/CMakeCache.txt || cmake --preset $(PRESET) -B $(BUILD)
+	cmake --build $(BUILD) -j $(JOBS)
+
+# Unit + integration tiers and the fast replication anchors (label `anchor`).
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L 'unit|integration|anchor' --timeout 1800
+
+test-unit: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L unit
+
+test-all: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 7200
+
+format:
+	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
+
+clean:
+	rm -rf $(BUILD)
+
+# Figures, profiles, sweeps and reports live in pipeline/pipeline.mk.
+-include pipeline/pipeline.mk

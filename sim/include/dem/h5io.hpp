@@ -1,0 +1,45 @@
+// HDF5 (H5MD 1.1) output of `settle` and reading a state back (`--from`). Layout: README.md, "Output layout".
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "dem/integrator.hpp"
+#include "dem/state.hpp"
+
+namespace dem {
+
+inline constexpr const char* kSchema = "silbert-dem/1";
+
+struct Frame {
+  std::int64_t step;
+  double time;
+  std::vector<Vec3> pos, vel, omega;
+};
+
+using Attr = std::variant<std::string, double, std::int64_t>;
+
+struct OutputData {
+  State final_state;              // box, bed, n
+  std::vector<Frame> frames;      // first ... last
+  std::vector<Contact> contacts;  // of the last frame
+  bool frictional = true;
+  std::vector<Observation> observations;
+  std::map<std::string, Attr> parameters;  // attributes of /parameters
+};
+
+// Writes `path` through a temporary file in the same directory, renamed into place at the end.
+// Throws std::runtime_error (I/O) on failure, leaving nothing at `path`.
+void write_output(const std::string& path, const OutputData& data);
+
+struct LoadedState {
+  State state;
+  std::string scene_text;
+  bool has_history = false;
+};
+// Reads the last frame of a settle output. Throws InputError naming the problem.
+LoadedState read_state(const std::string& path);
+
+}  // namespace dem

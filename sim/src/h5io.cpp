@@ -1,0 +1,370 @@
+#include "dem/h5io.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include "dem/scene.hpp"
+#include "dem/units.hpp"
+
+namespace dem {
+namespace {
+
+// RAII handle for hid_t.
+struct H {
+  hid_t id = -1;
+  herr_t (*close)(hid_t) = nullptr;
+  H(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
+  H(const H&) = delete;
+  H& operator=(const H&) = delete;
+  ~H() {
+    if (id >= 0 && close) close(id);
+  }
+  operator hid_t() const { return id; }
+};
+
+void check(herr_t e, const char* what) {
+  if (e < 0) throw std::runtime_error(std::string("HDF5 error while writing ") + what);
+}
+hid_t checked(hid_t id, const char* what) {
+  if (id < 0) throw std::runtime_error(std::string("HDF5 error while writing ") + what);
+  return id;
+}
+
+// Property lists with object time stamps off: identical runs write identical bytes.
+hid_t gcpl() {
+  hid_t p = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(p, 0);
+  return p;
+}
+hid_t dcpl() {
+  hid_t p = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_obj_track_times(p, 0);
+  return p;
+}
+
+hid_t make_group(hid_t parent, const char* name) {
+  H pl(gcpl(), H5Pclose);
+  return checked(H5Gcreate2(parent, name, H5P_DEFAULT, pl, H5P_DEFAULT), name);
+}
+
+void write_ds(hid_t parent, const char* name, hid_t mem_type, hid_t file_type, const std::vector<hsize_t>& dims,
+              const void* data) {
+  H space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  H pl(dcpl(), H5Pclose);
+  H ds(checked(H5Dcreate2(parent, name, file_type, space, H5P_DEFAULT, pl, H5P_DEFAULT), name), H5Dclose);
+  bool empty = false;
+  for (auto d : dims) empty = empty || d == 0;
+  if (!empty) check(H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+}
+void write_doubles(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const double* data) {
+  write_ds(parent, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, dims, data);
+}
+void write_int64s(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const std::int64_t* data) {
+  write_ds(parent, name, H5T_NATIVE_INT64, H5T_STD_I64LE, dims, data);
+}
+
+void attr_string(hid_t obj, const char* name, const std::string& value) {
+  H type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, value.empty() ? 1 : value.size());
+  H5Tset_strpad(type, H5T_STR_NULLTERM);
+  H space(H5Screate(H5S_SCALAR), H5Sclose);
+  H a(checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  std::string v = value.empty() ? std::string(1, '\0') : value;
+  check(H5Awrite(a, type, v.data()), name);
+}
+void attr_strings(hid_t obj, const char* name, const std::vector<std::string>& values) {
+  std::size_t len = 1;
+  for (const auto& v : values) len = std::max(len, v.size() + 1);
+  std::vector<char> buf(len * values.size(), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i) std::memcpy(&buf[i * len], values[i].data(), values[i].size());
+  H type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, len);
+  hsize_t dim = values.size();
+  H space(H5Screate_simple(1, &dim, nullptr), H5Sclose);
+  H a(checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  check(H5Awrite(a, type, buf.data()), name);
+}
+template <class T>
+void attr_scalar(hid_t obj, const char* name, hid_t mem, hid_t file, T value) {
+  H space(H5Screate(H5S_SCALAR), H5Sclose);
+  H a(checked(H5Acreate2(obj, name, file, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  check(H5Awrite(a, mem, &value), name);
+}
+void attr_ints(hid_t obj, const char* name, const std::vector<std::int32_t>& v) {
+  hsize_t dim = v.size();
+  H space(H5Screate_simple(1, &dim, nullptr), H5Sclose);
+  H a(checked(H5Acreate2(obj, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  check(H5Awrite(a, H5T_NATIVE_INT32, v.data()), name);
+}
+
+// H5MD time-dependent element: group with value [F][N][3], step [F], time [F].
+void write_element(hid_t parent, const char* name, const std::vector<Frame>& frames,
+                   std::vector<Vec3> Frame::*member, std::size_t n) {
+  H g(make_group(parent, name), H5Gclose);
+  std::vector<double> buf;
+  buf.reserve(frames.size() * n * 3);
+  std::vector<std::int64_t> steps;
+  std::vector<double> times;
+  for (const auto& f : frames) {
+    for (const auto& v : f.*member) {
+      buf.push_back(v.x);
+      buf.push_back(v.y);
+      buf.push_back(v.z);
+    }
+    steps.push_back(f.step);
+    times.push_back(f.time);
+  }
+  write_doubles(g, "value", {frames.size(), n, 3}, buf.data());
+  write_int64s(g, "step", {frames.size()}, steps.data());
+  write_doubles(g, "time", {frames.size()}, times.data());
+}
+
+std::vector<double> flatten(const std::vector<Vec3>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const auto& a : v) {
+    out.push_back(a.x);
+    out.push_back(a.y);
+    out.push_back(a.z);
+  }
+  return out;
+}
+
+void write_file(hid_t file, const OutputData& d) {
+  const std::size_t n = static_cast<std::size_t>(d.final_state.n);
+  {
+    H h5md(make_group(file, "h5md"), H5Gclose);
+    attr_ints(h5md, "version", {1, 1});
+    H author(make_group(h5md, "author"), H5Gclose);
+    attr_string(author, "name", "silbert-packings settle");
+    H creator(make_group(h5md, "creator"), H5Gclose);
+    attr_string(creator, "name", "settle");
+    attr_string(creator, "version", "0.1.0");
+  }
+  H particles(make_group(file, "particles"), H5Gclose);
+  {
+    H grains(make_group(particles, "grains"), H5Gclose);
+    H box(make_group(grains, "box"), H5Gclose);
+    attr_scalar<std::int32_t>(box, "dimension", H5T_NATIVE_INT32, H5T_STD_I32LE, 3);
+    attr_strings(box, "boundary", {"periodic", "periodic", "none"});
+    double top = 0;
+    for (const auto& p : d.final_state.pos) top = std::max(top, p.z + units::radius);
+    const double edges[3] = {d.final_state.box.lx, d.final_state.box.ly, top};
+    write_doubles(box, "edges", {3}, edges);
+    write_element(grains, "position", d.frames, &Frame::pos, n);
+    write_element(grains, "velocity", d.frames, &Frame::vel, n);
+    if (d.frictional) write_element(grains, "angular_velocity", d.frames, &Frame::omega, n);
+    std::vector<double> diam(n, units::diameter);
+    write_doubles(grains, "diameter", {n}, diam.data());
+  }
+  {
+    H bed(make_group(particles, "bed"), H5Gclose);
+    const auto flat = flatten(d.final_state.bed);
+    write_doubles(bed, "position", {d.final_state.bed.size(), 3}, flat.data());
+    std::vector<double> diam(d.final_state.bed.size(), units::diameter);
+    write_doubles(bed, "diameter", {diam.size()}, diam.data());
+  }
+  {
+    H c(make_group(file, "contacts"), H5Gclose);
+    const std::size_t m = d.contacts.size();
+    std::vector<std::int64_t> pairs;
+    std::vector<double> ov, fn;
+    std::vector<Vec3> nv, ft, xi;
+    for (const auto& k : d.contacts) {
+      pairs.push_back(k.i);
+      pairs.push_back(k.j);
+      ov.push_back(k.overlap);
+      fn.push_back(k.fn);
+      nv.push_back(k.normal);
+      ft.push_back(k.ft);
+      xi.push_back(k.xi);
+    }
+    write_int64s(c, "pairs", {m, 2}, pairs.data());
+    write_doubles(c, "overlap", {m}, ov.data());
+    write_doubles(c, "normal_vector", {m, 3}, flatten(nv).data());
+    write_doubles(c, "normal_force", {m}, fn.data());
+    write_doubles(c, "tangential_force", {m, 3}, flatten(ft).data());
+    if (d.frictional) write_doubles(c, "tangential_displacement", {m, 3}, flatten(xi).data());
+    const auto& last = d.frames.back();
+    attr_scalar<std::int64_t>(c, "step", H5T_NATIVE_INT64, H5T_STD_I64LE, last.step);
+    attr_scalar<double>(c, "time", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, last.time);
+  }
+  {
+    H obs(make_group(file, "observables"), H5Gclose);
+    std::vector<std::int64_t> steps, contacts;
+    std::vector<double> times, ke, mo;
+    for (const auto& o : d.observations) {
+      steps.push_back(o.step);
+      times.push_back(o.time);
+      ke.push_back(o.ke);
+      contacts.push_back(o.contacts);
+      mo.push_back(o.max_overlap);
+    }
+    const hsize_t s = steps.size();
+    auto element = [&](const char* name, auto write_value) {
+      H g(make_group(obs, name), H5Gclose);
+      write_value(static_cast<hid_t>(g));
+      write_int64s(g, "step", {s}, steps.data());
+      write_doubles(g, "time", {s}, times.data());
+    };
+    element("kinetic_energy", [&](hid_t g) { write_doubles(g, "value", {s}, ke.data()); });
+    element("contacts", [&](hid_t g) { write_int64s(g, "value", {s}, contacts.data()); });
+    element("max_overlap", [&](hid_t g) { write_doubles(g, "value", {s}, mo.data()); });
+  }
+  {
+    H par(make_group(file, "parameters"), H5Gclose);
+    for (const auto& [k, v] : d.parameters) {
+      if (const auto* s = std::get_if<std::string>(&v)) attr_string(par, k.c_str(), *s);
+      else if (const auto* x = std::get_if<double>(&v))
+        attr_scalar<double>(par, k.c_str(), H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, *x);
+      else
+        attr_scalar<std::int64_t>(par, k.c_str(), H5T_NATIVE_INT64, H5T_STD_I64LE, std::get<std::int64_t>(v));
+    }
+  }
+}
+
+}  // namespace
+
+void write_output(const std::string& path, const OutputData& data) {
+  namespace fs = std::filesystem;
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  try {
+    H fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    H file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT), H5Fclose);
+    if (file.id < 0) throw std::runtime_error("cannot create output file '" + tmp + "' (is the directory writable?)");
+    write_file(file, data);
+    if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush '" + tmp + "' (disk full?)");
+    // Close explicitly to catch errors (a full disk shows up here).
+    const herr_t closed = H5Fclose(file.id);
+    file.id = -1;
+    if (closed < 0) throw std::runtime_error("cannot close '" + tmp + "' (disk full?)");
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  // Sync, then rename into place.
+  FILE* f = std::fopen(tmp.c_str(), "rb+");
+  if (!f) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw std::runtime_error("output '" + tmp + "' vanished before rename");
+  }
+  const bool sync_ok = ::fsync(fileno(f)) == 0;
+  std::fclose(f);
+  std::error_code ec;
+  if (!sync_ok) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot sync '" + tmp + "' (disk full?)");
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+  }
+}
+
+namespace {
+std::vector<hsize_t> dims_of(hid_t ds) {
+  H space(H5Dget_space(ds), H5Sclose);
+  const int r = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> d(static_cast<std::size_t>(std::max(r, 0)));
+  if (r > 0) H5Sget_simple_extent_dims(space, d.data(), nullptr);
+  return d;
+}
+std::vector<double> read_doubles(hid_t file, const std::string& path, const std::string& src, std::vector<hsize_t>& dims) {
+  H ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+  if (ds.id < 0) throw InputError("'" + src + "' has no dataset " + path + " (not a settle output of schema " + kSchema + ")");
+  dims = dims_of(ds);
+  std::size_t total = 1;
+  for (auto d : dims) total *= d;
+  std::vector<double> buf(total);
+  if (total && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+    throw InputError("'" + src + "': cannot read " + path + " (truncated or corrupted file)");
+  return buf;
+}
+std::string read_attr_string(hid_t obj, const char* name) {
+  H a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  if (a.id < 0) return {};
+  H type(H5Aget_type(a), H5Tclose);
+  if (H5Tget_class(type) != H5T_STRING) return {};
+  const std::size_t len = H5Tget_size(type);
+  std::string buf(len, '\0');
+  H mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem, len);
+  if (H5Aread(a, mem, buf.data()) < 0) return {};
+  buf.resize(std::strlen(buf.c_str()));
+  return buf;
+}
+std::vector<Vec3> last_frame(const std::vector<double>& v, const std::vector<hsize_t>& dims) {
+  std::vector<Vec3> out;
+  if (dims.size() != 3 || dims[2] != 3 || dims[0] == 0) return out;
+  const std::size_t n = dims[1], off = (dims[0] - 1) * n * 3;
+  for (std::size_t i = 0; i < n; ++i) out.push_back({v[off + 3 * i], v[off + 3 * i + 1], v[off + 3 * i + 2]});
+  return out;
+}
+}  // namespace
+
+LoadedState read_state(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (!std::filesystem::exists(path)) throw InputError("--from file '" + path + "' does not exist");
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError("--from file '" + path + "' is not an HDF5 file (or is truncated)");
+  H file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (file.id < 0) throw InputError("cannot open --from file '" + path + "' (truncated or corrupted HDF5)");
+  H par(H5Gopen2(file, "/parameters", H5P_DEFAULT), H5Gclose);
+  if (par.id < 0) throw InputError("'" + path + "' has no /parameters group: not a settle output");
+  const std::string schema = read_attr_string(par, "schema");
+  if (schema != kSchema)
+    throw InputError("'" + path + "' has schema '" + schema + "'; accepted: '" + kSchema + "'");
+  LoadedState out;
+  out.scene_text = read_attr_string(par, "scene");
+  std::vector<hsize_t> dims;
+  auto pos = read_doubles(file, "/particles/grains/position/value", path, dims);
+  out.state.pos = last_frame(pos, dims);
+  auto vel = read_doubles(file, "/particles/grains/velocity/value", path, dims);
+  out.state.vel = last_frame(vel, dims);
+  if (out.state.pos.empty() || out.state.vel.size() != out.state.pos.size())
+    throw InputError("'" + path + "': position/velocity datasets have inconsistent shapes");
+  out.state.n = static_cast<std::int64_t>(out.state.pos.size());
+  if (H5Lexists(file, "/particles/grains/angular_velocity", H5P_DEFAULT) > 0) {
+    auto om = read_doubles(file, "/particles/grains/angular_velocity/value", path, dims);
+    out.state.omega = last_frame(om, dims);
+  }
+  auto bed = read_doubles(file, "/particles/bed/position", path, dims);
+  for (std::size_t i = 0; i + 2 < bed.size(); i += 3) out.state.bed.push_back({bed[i], bed[i + 1], bed[i + 2]});
+  auto edges = read_doubles(file, "/particles/grains/box/edges", path, dims);
+  if (edges.size() != 3) throw InputError("'" + path + "': box/edges must have 3 entries");
+  out.state.box = Box{edges[0], edges[1]};
+  {
+    H pd(H5Dopen2(file, "/particles/grains/position/step", H5P_DEFAULT), H5Dclose);
+    auto d = pd.id >= 0 ? dims_of(pd) : std::vector<hsize_t>{};
+    std::vector<std::int64_t> steps(d.empty() ? 0 : d[0]);
+    if (!steps.empty() && H5Dread(pd, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data()) >= 0)
+      out.state.step = steps.back();
+  }
+  if (H5Lexists(file, "/contacts/tangential_displacement", H5P_DEFAULT) > 0) {
+    auto xi = read_doubles(file, "/contacts/tangential_displacement", path, dims);
+    H pd(H5Dopen2(file, "/contacts/pairs", H5P_DEFAULT), H5Dclose);
+    if (pd.id < 0) throw InputError("'" + path + "': /contacts/pairs missing");
+    auto pdims = dims_of(pd);
+    std::vector<std::int64_t> pairs(pdims.empty() ? 0 : pdims[0] * 2);
+    if (!pairs.empty() && H5Dread(pd, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, pairs.data()) < 0)
+      throw InputError("'" + path + "': cannot read /contacts/pairs");
+    if (xi.size() != 3 * (pairs.size() / 2)) throw InputError("'" + path + "': contact datasets disagree in length");
+    for (std::size_t c = 0; c < pairs.size() / 2; ++c) {
+      out.state.history.keys.push_back(ContactHistory::key(static_cast<std::uint32_t>(pairs[2 * c]),
+                                                           static_cast<std::uint32_t>(pairs[2 * c + 1])));
+      out.state.history.xi.push_back({xi[3 * c], xi[3 * c + 1], xi[3 * c + 2]});
+    }
+    out.has_history = true;
+  }
+  return out;
+}
+
+}  // namespace dem

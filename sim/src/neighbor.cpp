@@ -1,0 +1,166 @@
+#include "dem/neighbor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dem {
+namespace {
+double wrap(double x, double l) {
+  double w = std::fmod(x, l);
+  if (w < 0) w += l;
+  if (w >= l) w -= l;  // fmod of a tiny negative number can round to l
+  return w;
+}
+}  // namespace
+
+void NeighborList::build(State& s, double skin) {
+  const auto n = static_cast<std::size_t>(s.n);
+  const std::size_t nb = s.bed.size();
+  cutoff = 1.0 + skin;
+  for (auto& p : s.pos) {
+    p.x = wrap(p.x, s.box.lx);
+    p.y = wrap(p.y, s.box.ly);
+  }
+  // Cells of side ≥ cutoff; z from the lowest sphere to the highest grain.
+  double zmin = INFINITY, zmax = -INFINITY;
+  for (const auto& p : s.pos) {
+    zmin = std::min(zmin, p.z);
+    zmax = std::max(zmax, p.z);
+  }
+  for (const auto& p : s.bed) {
+    zmin = std::min(zmin, p.z);
+    zmax = std::max(zmax, p.z);
+  }
+  const int nx = std::max(1, static_cast<int>(s.box.lx / cutoff));
+  const int ny = std::max(1, static_cast<int>(s.box.ly / cutoff));
+  // Cap the cell count: a grain flung far above the pile must not allocate a huge grid.
+  const double max_cells_z = std::max(4.0, 4.0e6 / (nx * ny));
+  const double hz = std::max(cutoff, (zmax - zmin) / max_cells_z);
+  const int nz = std::max(1, static_cast<int>((zmax - zmin) / hz) + 1);
+  const double hx = s.box.lx / nx, hy = s.box.ly / ny;
+  const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
+  auto cell_of = [&](const Vec3& p) {
+    int cx = std::min(nx - 1, static_cast<int>(p.x / hx));
+    int cy = std::min(ny - 1, static_cast<int>(p.y / hy));
+    int cz = std::min(nz - 1, static_cast<int>((p.z - zmin) / hz));
+    return (static_cast<std::size_t>(cz) * ny + cy) * nx + cx;
+  };
+  // Counting sort of all spheres (grains 0..N-1, bed N..N+Nb-1) into cells: deterministic order.
+  std::vector<std::uint32_t> cell_start(ncell + 1, 0), members(n + nb);
+  std::vector<std::uint32_t> cell_idx(n + nb);
+  for (std::size_t a = 0; a < n + nb; ++a) {
+    Vec3 p = a < n ? s.pos[a] : s.bed[a - n];
+    p.x = wrap(p.x, s.box.lx);
+    p.y = wrap(p.y, s.box.ly);
+    cell_idx[a] = static_cast<std::uint32_t>(cell_of(p));
+    ++cell_start[cell_idx[a] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t a = 0; a < n + nb; ++a) members[fill[cell_idx[a]]++] = static_cast<std::uint32_t>(a);
+  }
+  // Unique neighbour offsets per dimension (a dimension with < 3 cells must not visit a cell twice).
+  auto offsets = [](int ncells, bool periodic) {
+    std::vector<int> o;
+    if (!periodic || ncells >= 3) return std::vector<int>{-1, 0, 1};
+    for (int d = -1; d <= 1; ++d) {
+      int w = ((d % ncells) + ncells) % ncells;
+      if (std::find(o.begin(), o.end(), w) == o.end()) o.push_back(w);
+    }
+    return o;
+  };
+  const auto ox = offsets(nx, true), oy = offsets(ny, true), oz = offsets(nz, false);
+  const double rc2 = cutoff * cutoff;
+
+  // Two deterministic passes over grains: count, then fill; each row sorted by j.
+  std::vector<std::vector<std::uint32_t>> rows(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 pi = s.pos[i];
+    const std::size_t c = cell_idx[i];
+    const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny),
+              cz = static_cast<int>(c / (static_cast<std::size_t>(nx) * ny));
+    auto& row = rows[i];
+    row.clear();
+    for (int dz : oz) {
+      const int z = cz + dz;
+      if (z < 0 || z >= nz) continue;
+      for (int dy : oy) {
+        const int y = ((cy + dy) % ny + ny) % ny;
+        for (int dx : ox) {
+          const int x = ((cx + dx) % nx + nx) % nx;
+          const std::size_t cc = (static_cast<std::size_t>(z) * ny + y) * nx + x;
+          for (std::uint32_t m = cell_start[cc]; m < cell_start[cc + 1]; ++m) {
+            const std::uint32_t a = members[m];
+            if (a <= i) continue;  // half list; bed indices are ≥ N > i
+            const Vec3 pj = a < n ? s.pos[a] : s.bed[a - n];
+            const Vec3 d = min_image(pi - pj, s.box);
+            if (norm2(d) < rc2) row.push_back(a);
+          }
+        }
+      }
+    }
+    std::sort(row.begin(), row.end());
+  }
+  row_start.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) row_start[i + 1] = row_start[i] + static_cast<std::uint32_t>(rows[i].size());
+  const std::size_t m = row_start[n];
+  j.resize(m);
+  i_of.resize(m);
+  keys.resize(m);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t k = row_start[i];
+    for (std::uint32_t a : rows[i]) {
+      j[k] = a;
+      i_of[k] = static_cast<std::uint32_t>(i);
+      keys[k] = ContactHistory::key(static_cast<std::uint32_t>(i), a);
+      ++k;
+    }
+  }
+  // Transpose (grain partners only), in increasing pair index: a fixed summation order.
+  rev_start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k)
+    if (j[k] < n) ++rev_start[j[k] + 1];
+  for (std::size_t g = 0; g < n; ++g) rev_start[g + 1] += rev_start[g];
+  rev_pair.resize(rev_start[n]);
+  {
+    std::vector<std::uint32_t> fill(rev_start.begin(), rev_start.end() - 1);
+    for (std::size_t k = 0; k < m; ++k)
+      if (j[k] < n) rev_pair[fill[j[k]]++] = static_cast<std::uint32_t>(k);
+  }
+  pos_at_build = s.pos;
+  ++builds;
+}
+
+bool NeighborList::needs_rebuild(const State& s, double skin) const {
+  if (pos_at_build.size() != s.pos.size()) return true;
+  const double lim2 = 0.25 * skin * skin;
+  const auto n = s.pos.size();
+  int flag = 0;
+#pragma omp parallel for schedule(static) reduction(| : flag)
+  for (std::size_t i = 0; i < n; ++i)
+    if (norm2(s.pos[i] - pos_at_build[i]) > lim2) flag = 1;
+  return flag != 0;
+}
+
+std::vector<std::uint64_t> brute_force_pairs(const State& s, double cutoff) {
+  std::vector<std::uint64_t> out;
+  const auto n = static_cast<std::size_t>(s.n);
+  auto mi = [&](Vec3 d) {
+    d.x -= s.box.lx * std::round(d.x / s.box.lx);
+    d.y -= s.box.ly * std::round(d.y / s.box.ly);
+    return d;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t a = i + 1; a < n + s.bed.size(); ++a) {
+      const Vec3 pj = a < n ? s.pos[a] : s.bed[a - n];
+      if (norm2(mi(s.pos[i] - pj)) < cutoff * cutoff)
+        out.push_back(ContactHistory::key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(a)));
+    }
+  }
+  return out;
+}
+
+}  // namespace dem

@@ -1,0 +1,8 @@
+include(GoogleTest)
+add_subdirectory(sim)
+if(SILBERT_BUILD_ANALYSIS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/CMakeLists.txt)
+  add_subdirectory(analysis)
+endif()
+if(SILBERT_BUILD_PIPELINE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/replication/CMakeLists.txt)
+  add_subdirectory(replication)
+endif()

@@ -1,0 +1,93 @@
+// Integration: a small pile settles; the bed carries its weight; the frictionless variant matches the
+// general path at μ = 0.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include "dem/integrator.hpp"
+#include "dem/setup.hpp"
+#include "test_support.hpp"
+
+using namespace dem;
+
+namespace {
+
+Scene pile_scene(double mu) {
+  Scene sc;
+  sc.n = 300;
+  sc.cell_x = sc.cell_y = 6;
+  sc.mu = mu;
+  sc.restitution = 0.5;  // drains energy fast: keeps the test short
+  sc.seed = 11;
+  validate(sc);
+  return sc;
+}
+
+TEST(Pile, SettlesAndTheBedCarriesItsWeight) {
+  for (double mu : {0.0, 0.5}) {
+    const Scene sc = pile_scene(mu);
+    auto sim = make_simulation(sc, make_initial_state(sc));
+    const auto res = run_to_rest(*sim, sc, 2'000'000, nullptr, nullptr);
+    ASSERT_EQ(res.stop_reason, "ke_stop") << "mu=" << mu;
+    EXPECT_LT(sim->kinetic_energy(), sc.ke_stop);
+    // Vertical force on the bed, averaged over 10^4 further steps, equals N m g within 1e-3.
+    double sum = 0;
+    const int steps = 10000;
+    for (int k = 0; k < steps; ++k) {
+      sim->step();
+      sum += sim->bed_force_z();
+    }
+    const double weight = static_cast<double>(sc.n);
+    EXPECT_NEAR(sum / steps / weight, 1.0, 1e-3) << "mu=" << mu;
+    for (const auto& p : sim->state().pos) ASSERT_GT(p.z, 0.0) << "a grain passed through the bed";
+  }
+}
+
+// The compile-time frictionless variant and the general path with μ = 0 give the same trajectory
+// (the general path adds exactly-zero tangential forces and torques).
+TEST(Pile, FrictionlessVariantMatchesGeneralPathAtMuZero) {
+  const Scene sc = pile_scene(0.0);
+  auto fast = make_simulation(sc, make_initial_state(sc));
+  auto general = make_simulation(sc, make_initial_state(sc), SimOptions{1.0, true});
+  ASSERT_FALSE(fast->frictional());
+  ASSERT_TRUE(general->frictional());
+  for (int k = 0; k < 40000; ++k) {
+    fast->step();
+    general->step();
+  }
+  ASSERT_GT(fast->contact_count(), 100);
+  double max_dev = 0;
+  for (std::size_t i = 0; i < fast->state().pos.size(); ++i)
+    max_dev = std::max(max_dev, norm(fast->state().pos[i] - general->state().pos[i]));
+  EXPECT_LT(max_dev, 1e-12);
+  for (const auto& w : general->state().omega) EXPECT_EQ(norm2(w), 0.0);
+}
+
+// A sheared frictional pile: rebuilding the list (which also re-sorts the pairs) must not change Δs_t.
+TEST(ContactHistory, SurvivesRebuildsInAPile) {
+  Scene sc = test::scene_with(2e5, 0.88, 0.5);
+  sc.n = 150;
+  sc.phi_initial = 0.3;
+  sc.cell_x = sc.cell_y = 5;
+  validate(sc);
+  auto sim = make_simulation(sc, make_initial_state(sc));
+  for (int k = 0; k < 60000; ++k) sim->step();
+  const auto before = sim->contacts();
+  std::size_t nonzero = 0;
+  for (const auto& c : before) nonzero += norm2(c.xi) > 0;
+  ASSERT_GT(nonzero, 20u);
+  const auto builds = sim->neighbors().builds;
+  sim->refresh_forces();
+  EXPECT_EQ(sim->neighbors().builds, builds + 1);
+  const auto after = sim->contacts();
+  ASSERT_EQ(before.size(), after.size());
+  for (std::size_t c = 0; c < before.size(); ++c) {
+    EXPECT_EQ(before[c].i, after[c].i);
+    EXPECT_EQ(before[c].j, after[c].j);
+    EXPECT_EQ(before[c].xi.x, after[c].xi.x);
+    EXPECT_EQ(before[c].xi.y, after[c].xi.y);
+    EXPECT_EQ(before[c].xi.z, after[c].xi.z);
+  }
+}
+
+}  // namespace
