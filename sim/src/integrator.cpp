@@ -105,6 +105,21 @@ class SimulationImpl final : public Simulation {
   const NeighborList& neighbors() const override { return nl_; }
   double dt() const override { return dt_; }
   bool frictional() const override { return Frictional; }
+  void rebuild_neighbors() override {
+    const auto fp = fpair_;
+    const auto fn = fn_;
+    const auto old_keys = nl_.keys;
+    rebuild();
+    // Carry the per-pair forces over too, so that contacts() still reports the last evaluation.
+    std::size_t a = 0;
+    for (std::size_t b = 0; b < nl_.size(); ++b) {
+      while (a < old_keys.size() && old_keys[a] < nl_.keys[b]) ++a;
+      if (a < old_keys.size() && old_keys[a] == nl_.keys[b]) {
+        fpair_[b] = fp[a];
+        fn_[b] = fn[a];
+      }
+    }
+  }
   void refresh_forces() override {
     rebuild();
     compute_forces(false);

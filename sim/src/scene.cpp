@@ -46,6 +46,9 @@ void apply_table(Scene& s, const toml::value& root) {
     if (section != "packing" && section != "contact" && section != "run")
       throw InputError("unknown scene section '[" + section + "]'; accepted: [packing], [contact], [run]");
     if (!body.is_table()) throw InputError("scene key '" + section + "' must be a table");
+    if (section == "contact" && body.contains("restitution") && body.contains("gamma_n"))
+      throw InputError(
+          "scene keys 'contact.restitution' and 'contact.gamma_n' are both given; accepted: exactly one of them");
     for (const auto& [key, v] : body.as_table()) {
       const std::string k = section + "." + key;
       if (k == "packing.n") s.n = get_int(v, k);

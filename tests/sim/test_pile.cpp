@@ -46,16 +46,17 @@ TEST(Pile, SettlesAndTheBedCarriesItsWeight) {
 // The compile-time frictionless variant and the general path with μ = 0 give the same trajectory
 // (the general path adds exactly-zero tangential forces and torques).
 TEST(Pile, FrictionlessVariantMatchesGeneralPathAtMuZero) {
-  const Scene sc = pile_scene(0.0);
+  Scene sc = pile_scene(0.0);
+  sc.phi_initial = 0.3;  // lands sooner
   auto fast = make_simulation(sc, make_initial_state(sc));
   auto general = make_simulation(sc, make_initial_state(sc), SimOptions{1.0, true});
   ASSERT_FALSE(fast->frictional());
   ASSERT_TRUE(general->frictional());
-  for (int k = 0; k < 40000; ++k) {
+  for (int k = 0; k < 60000; ++k) {
     fast->step();
     general->step();
   }
-  ASSERT_GT(fast->contact_count(), 100);
+  ASSERT_GT(fast->contact_count(), 300);
   double max_dev = 0;
   for (std::size_t i = 0; i < fast->state().pos.size(); ++i)
     max_dev = std::max(max_dev, norm(fast->state().pos[i] - general->state().pos[i]));
@@ -77,7 +78,7 @@ TEST(ContactHistory, SurvivesRebuildsInAPile) {
   for (const auto& c : before) nonzero += norm2(c.xi) > 0;
   ASSERT_GT(nonzero, 20u);
   const auto builds = sim->neighbors().builds;
-  sim->refresh_forces();
+  sim->rebuild_neighbors();
   EXPECT_EQ(sim->neighbors().builds, builds + 1);
   const auto after = sim->contacts();
   ASSERT_EQ(before.size(), after.size());

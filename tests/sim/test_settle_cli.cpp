@@ -98,7 +98,10 @@ TEST_P(BadInput, OneClearMessageNonZeroExitNoOutput) {
   const auto dir = temp_dir(std::string("bad_") + c.name);
   write(dir / "s.toml", std::string(c.scene).empty() ? kSmall : c.scene);
   const fs::path out = dir / "out.h5";
-  const auto r = run_settle((dir / "s.toml").string() + " " + c.extra + " -o " + out.string(), dir);
+  const std::string extra = c.extra;
+  // A case that names its own output replaces the default one.
+  const std::string args = extra.find("-o ") == std::string::npos ? extra + " -o " + out.string() : extra;
+  const auto r = run_settle((dir / "s.toml").string() + " " + args, dir);
   EXPECT_NE(r.rc, 0) << c.name;
   EXPECT_NE(r.err.find(c.must_say), std::string::npos) << c.name << ": message was: " << r.err;
   EXPECT_FALSE(fs::exists(out)) << c.name << ": an output file was left";
@@ -139,6 +142,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"set_syntax", "", "--set contactmu", "section.key=value"},
         BadCase{"missing_scene", "", "--set packing.n=1 /nonexistent/scene.toml", "nonexistent"},
         BadCase{"from_missing", "", "--from /nonexistent/state.h5", "does not exist"},
-        BadCase{"out_dir_missing", "", "-o /nonexistent/dir/out.h5", "does not exist"}));
+        BadCase{"out_dir_missing", "", "-o /nonexistent/dir/out.h5", "does not exist"},
+        BadCase{"both_gamma_and_restitution", "[contact]\nrestitution = 0.5\ngamma_n = 10.0\n", "", "contact.gamma_n"}),
+    [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace

@@ -72,6 +72,8 @@ class Simulation {
   virtual const NeighborList& neighbors() const = 0;
   virtual double dt() const = 0;
   virtual bool frictional() const = 0;
+  // Rebuild the neighbour list now (re-keys the contact history; forces are left as they were).
+  virtual void rebuild_neighbors() = 0;
   // Re-evaluate forces at the current state without incrementing Δs_t (after editing the state).
   virtual void refresh_forces() = 0;
 };
