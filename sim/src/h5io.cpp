@@ -197,13 +197,14 @@ void write_file(hid_t file, const OutputData& d) {
   {
     H obs(make_group(file, "observables"), H5Gclose);
     std::vector<std::int64_t> steps, contacts;
-    std::vector<double> times, ke, mo;
+    std::vector<double> times, ke, mo, res;
     for (const auto& o : d.observations) {
       steps.push_back(o.step);
       times.push_back(o.time);
       ke.push_back(o.ke);
       contacts.push_back(o.contacts);
       mo.push_back(o.max_overlap);
+      res.push_back(o.energy_residual);
     }
     const hsize_t s = steps.size();
     auto element = [&](const char* name, auto write_value) {
@@ -215,6 +216,7 @@ void write_file(hid_t file, const OutputData& d) {
     element("kinetic_energy", [&](hid_t g) { write_doubles(g, "value", {s}, ke.data()); });
     element("contacts", [&](hid_t g) { write_int64s(g, "value", {s}, contacts.data()); });
     element("max_overlap", [&](hid_t g) { write_doubles(g, "value", {s}, mo.data()); });
+    element("energy_residual", [&](hid_t g) { write_doubles(g, "value", {s}, res.data()); });
   }
   {
     H par(make_group(file, "parameters"), H5Gclose);
@@ -230,7 +232,10 @@ void write_file(hid_t file, const OutputData& d) {
 
 }  // namespace
 
-void write_output(const std::string& path, const OutputData& data) {
+namespace {
+// Creates `path` through a temporary file: `body(file)` fills it; flush, close, fsync, rename.
+template <class Body>
+void write_atomically(const std::string& path, Body&& body) {
   namespace fs = std::filesystem;
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -238,7 +243,7 @@ void write_output(const std::string& path, const OutputData& data) {
     H fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
     H file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT), H5Fclose);
     if (file.id < 0) throw std::runtime_error("cannot create output file '" + tmp + "' (is the directory writable?)");
-    write_file(file, data);
+    body(static_cast<hid_t>(file));
     if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot flush '" + tmp + "' (disk full?)");
     // Close explicitly to catch errors (a full disk shows up here).
     const herr_t closed = H5Fclose(file.id);
@@ -268,6 +273,11 @@ void write_output(const std::string& path, const OutputData& data) {
     fs::remove(tmp, ec);
     throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
   }
+}
+}  // namespace
+
+void write_output(const std::string& path, const OutputData& data) {
+  write_atomically(path, [&](hid_t file) { write_file(file, data); });
 }
 
 namespace {
@@ -365,6 +375,197 @@ LoadedState read_state(const std::string& path) {
     out.has_history = true;
   }
   return out;
+}
+
+}  // namespace dem
+
+namespace dem {
+namespace {
+
+void write_vecs(hid_t g, const char* name, const std::vector<Vec3>& v) {
+  const auto flat = flatten(v);
+  write_doubles(g, name, {v.size(), 3}, flat.data());
+}
+void attr_d(hid_t g, const char* name, double v) { attr_scalar<double>(g, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, v); }
+void attr_i(hid_t g, const char* name, std::int64_t v) {
+  attr_scalar<std::int64_t>(g, name, H5T_NATIVE_INT64, H5T_STD_I64LE, v);
+}
+
+struct Reader {
+  hid_t file;
+  std::string path;
+  [[noreturn]] void corrupt(const std::string& what) const {
+    throw InputError("checkpoint '" + path + "' is unreadable: " + what + " (truncated or corrupted)");
+  }
+  template <class T>
+  std::vector<T> read(const char* name, hid_t mem, std::vector<hsize_t>* dims_out = nullptr) const {
+    H ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+    if (ds.id < 0) corrupt(std::string("no dataset ") + name);
+    const auto dims = dims_of(ds);
+    std::size_t total = 1;
+    for (auto d : dims) total *= d;
+    std::vector<T> buf(total);
+    if (total && H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) corrupt(std::string("dataset ") + name);
+    if (dims_out) *dims_out = dims;
+    return buf;
+  }
+  std::vector<Vec3> vecs(const char* name) const {
+    const auto v = read<double>(name, H5T_NATIVE_DOUBLE);
+    std::vector<Vec3> out(v.size() / 3);
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    return out;
+  }
+  double d(const char* name) const {
+    double v = 0;
+    H a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+    if (a.id < 0 || H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) corrupt(std::string("attribute ") + name);
+    return v;
+  }
+  std::int64_t i(const char* name) const {
+    std::int64_t v = 0;
+    H a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+    if (a.id < 0 || H5Aread(a, H5T_NATIVE_INT64, &v) < 0) corrupt(std::string("attribute ") + name);
+    return v;
+  }
+};
+
+}  // namespace
+
+void write_checkpoint(const std::string& path, const Simulation& sim, const RunRecord& rec,
+                      const std::string& scene_text, const std::string& scene_sha256) {
+  const State& s = sim.state();
+  const Carry c = sim.carry();
+  // Only touching pairs carry a non-zero Δs_t.
+  std::vector<std::uint64_t> keys;
+  std::vector<Vec3> xi;
+  for (std::size_t k = 0; k < s.history.keys.size(); ++k)
+    if (norm2(s.history.xi[k]) != 0.0) {
+      keys.push_back(s.history.keys[k]);
+      xi.push_back(s.history.xi[k]);
+    }
+  write_atomically(path, [&](hid_t f) {
+    attr_string(f, "schema", kCheckpointSchema);
+    attr_string(f, "scene", scene_text);
+    attr_string(f, "scene_sha256", scene_sha256);
+    attr_i(f, "n", s.n);
+    attr_d(f, "lx", s.box.lx);
+    attr_d(f, "ly", s.box.ly);
+    attr_i(f, "step", s.step);
+    attr_d(f, "time", s.time);
+    attr_i(f, "ke_armed", s.ke_armed);
+    attr_d(f, "dissipated_normal", s.dissipated.normal_dashpot);
+    attr_d(f, "dissipated_tangential", s.dissipated.tangential_dashpot);
+    attr_d(f, "dissipated_coulomb", s.dissipated.coulomb);
+    attr_i(f, "first_step", rec.first_step);
+    attr_d(f, "wall_seconds", rec.wall_seconds);
+    attr_d(f, "energy0", rec.energy0);
+    attr_d(f, "potential0", rec.potential0);
+    attr_i(f, "settling_began", rec.settling_began);
+    attr_d(f, "ke_peak", rec.ke_peak);
+    attr_d(f, "z_limit", rec.z_limit);
+    write_vecs(f, "pos", s.pos);
+    write_vecs(f, "vel", s.vel);
+    write_vecs(f, "omega", s.omega);
+    write_vecs(f, "bed", s.bed);
+    write_vecs(f, "force", c.force);
+    write_vecs(f, "torque", c.torque);
+    write_vecs(f, "pos_at_build", c.pos_at_build);
+    write_ds(f, "history_keys", H5T_NATIVE_UINT64, H5T_STD_U64LE, {keys.size()}, keys.data());
+    write_vecs(f, "history_xi", xi);
+    std::vector<std::int64_t> os, oc;
+    std::vector<double> ot, ok, om, orr;
+    for (const auto& o : rec.observations) {
+      os.push_back(o.step);
+      ot.push_back(o.time);
+      ok.push_back(o.ke);
+      oc.push_back(o.contacts);
+      om.push_back(o.max_overlap);
+      orr.push_back(o.energy_residual);
+    }
+    const hsize_t no = os.size();
+    write_int64s(f, "obs_step", {no}, os.data());
+    write_doubles(f, "obs_time", {no}, ot.data());
+    write_doubles(f, "obs_ke", {no}, ok.data());
+    write_int64s(f, "obs_contacts", {no}, oc.data());
+    write_doubles(f, "obs_max_overlap", {no}, om.data());
+    write_doubles(f, "obs_residual", {no}, orr.data());
+    write_element(f, "frame_pos", rec.frames, &Frame::pos, static_cast<std::size_t>(s.n));
+    write_element(f, "frame_vel", rec.frames, &Frame::vel, static_cast<std::size_t>(s.n));
+    if (!s.omega.empty()) write_element(f, "frame_omega", rec.frames, &Frame::omega, static_cast<std::size_t>(s.n));
+  });
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError("checkpoint '" + path + "' is not an HDF5 file (or is truncated)");
+  H file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (file.id < 0) throw InputError("cannot open checkpoint '" + path + "' (truncated or corrupted)");
+  const std::string schema = read_attr_string(file, "schema");
+  if (schema != kCheckpointSchema)
+    throw InputError("'" + path + "' has schema '" + schema + "'; accepted: '" + kCheckpointSchema + "'");
+  Reader r{file, path};
+  Checkpoint c;
+  c.scene_text = read_attr_string(file, "scene");
+  c.scene_sha256 = read_attr_string(file, "scene_sha256");
+  State& s = c.state;
+  s.n = r.i("n");
+  s.box = Box{r.d("lx"), r.d("ly")};
+  s.step = r.i("step");
+  s.time = r.d("time");
+  s.ke_armed = r.i("ke_armed") != 0;
+  s.dissipated = EnergyLedger{r.d("dissipated_normal"), r.d("dissipated_tangential"), r.d("dissipated_coulomb")};
+  s.pos = r.vecs("pos");
+  s.vel = r.vecs("vel");
+  s.omega = r.vecs("omega");
+  s.bed = r.vecs("bed");
+  c.carry.force = r.vecs("force");
+  c.carry.torque = r.vecs("torque");
+  c.carry.pos_at_build = r.vecs("pos_at_build");
+  s.history.keys = r.read<std::uint64_t>("history_keys", H5T_NATIVE_UINT64);
+  s.history.xi = r.vecs("history_xi");
+  const auto n = static_cast<std::size_t>(s.n);
+  if (s.pos.size() != n || s.vel.size() != n || c.carry.force.size() != n || c.carry.pos_at_build.size() != n ||
+      s.history.keys.size() != s.history.xi.size())
+    r.corrupt("inconsistent array lengths");
+  RunRecord& rec = c.record;
+  rec.first_step = r.i("first_step");
+  rec.wall_seconds = r.d("wall_seconds");
+  rec.energy0 = r.d("energy0");
+  rec.potential0 = r.d("potential0");
+  rec.settling_began = r.i("settling_began") != 0;
+  rec.ke_peak = r.d("ke_peak");
+  rec.z_limit = r.d("z_limit");
+  const auto os = r.read<std::int64_t>("obs_step", H5T_NATIVE_INT64);
+  const auto ot = r.read<double>("obs_time", H5T_NATIVE_DOUBLE);
+  const auto ok = r.read<double>("obs_ke", H5T_NATIVE_DOUBLE);
+  const auto oc = r.read<std::int64_t>("obs_contacts", H5T_NATIVE_INT64);
+  const auto om = r.read<double>("obs_max_overlap", H5T_NATIVE_DOUBLE);
+  const auto orr = r.read<double>("obs_residual", H5T_NATIVE_DOUBLE);
+  if (ot.size() != os.size() || ok.size() != os.size() || oc.size() != os.size() || om.size() != os.size() ||
+      orr.size() != os.size())
+    r.corrupt("observables of different lengths");
+  for (std::size_t k = 0; k < os.size(); ++k) rec.observations.push_back({os[k], ot[k], ok[k], oc[k], om[k], orr[k]});
+  std::vector<hsize_t> dims;
+  const auto fp = r.read<double>("frame_pos/value", H5T_NATIVE_DOUBLE, &dims);
+  const auto fv = r.read<double>("frame_vel/value", H5T_NATIVE_DOUBLE);
+  const auto fs = r.read<std::int64_t>("frame_pos/step", H5T_NATIVE_INT64);
+  const auto ft = r.read<double>("frame_pos/time", H5T_NATIVE_DOUBLE);
+  std::vector<double> fo;
+  if (!s.omega.empty()) fo = r.read<double>("frame_omega/value", H5T_NATIVE_DOUBLE);
+  if (dims.size() != 3 || dims[1] != n || fs.size() != dims[0] || fv.size() != fp.size() ||
+      (!fo.empty() && fo.size() != fp.size()))
+    r.corrupt("frames of inconsistent shape");
+  for (std::size_t fi = 0; fi < fs.size(); ++fi) {
+    Frame f{fs[fi], ft[fi], {}, {}, {}};
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t o = (fi * n + i) * 3;
+      f.pos.push_back({fp[o], fp[o + 1], fp[o + 2]});
+      f.vel.push_back({fv[o], fv[o + 1], fv[o + 2]});
+      if (!fo.empty()) f.omega.push_back({fo[o], fo[o + 1], fo[o + 2]});
+    }
+    rec.frames.push_back(std::move(f));
+  }
+  return c;
 }
 
 }  // namespace dem

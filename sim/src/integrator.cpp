@@ -13,12 +13,20 @@
 namespace dem {
 namespace {
 
-constexpr std::size_t kKeBlock = 4096;  // fixed summation blocks: thread-count independent
+constexpr std::size_t kGrainBlock = 4096;  // fixed summation blocks: thread-count independent
+constexpr std::size_t kPairBlock = 1024;
+
+// Per-block partial sums of the pair loop.
+struct PairSums {
+  double elastic = 0, d_normal = 0, d_tangential = 0, d_coulomb = 0;
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+};
 
 template <bool Frictional, LawKind L>
 class SimulationImpl final : public Simulation {
  public:
-  SimulationImpl(const Scene& scene, State s, SimOptions o)
+  SimulationImpl(const Scene& scene, State s, SimOptions o, const Carry* carry)
       : s_(std::move(s)), p_(scene.contact_params()), gravity_(o.gravity) {
     dt_ = scene.dt();
     skin_ = scene.skin;
@@ -32,28 +40,52 @@ class SimulationImpl final : public Simulation {
       s_.omega.clear();
       s_.history = ContactHistory{};
     }
-    rebuild();
-    compute_forces(false);
+    if (carry) {
+      // Resume: the list is rebuilt without wrapping positions (a wrap changes rounding downstream), its
+      // reference positions restored (so the next rebuild happens at the same step), and the carried forces
+      // used for the next half kick. Pair forces are re-evaluated only for the contact report.
+      nl_.build(s_, skin_, false);
+      nl_.pos_at_build = carry->pos_at_build;
+      resize_pairs();
+      if constexpr (Frictional) s_.history.rekey(nl_.keys);
+      const State keep = s_;
+      compute_forces(false);
+      s_.history = keep.history;  // the setup evaluation may have applied the Coulomb reset
+      s_.dissipated = keep.dissipated;
+      force_ = carry->force;
+      if constexpr (Frictional) torque_ = carry->torque;
+    } else {
+      rebuild();
+      compute_forces(false);
+    }
     ke_ = compute_ke();
   }
 
   void step() override {
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
     const double h = 0.5 * dt_;
     const double g = gravity_;
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia;
-    // 1. half kick, 2. drift
-#pragma omp parallel for schedule(static)
+    const double lim2 = 0.25 * skin_ * skin_;
+    int moved = 0;
+    // 1. half kick, 2. drift (and the rebuild criterion)
+#pragma omp parallel for schedule(static) reduction(| : moved)
     for (std::size_t i = 0; i < n_; ++i) {
       Vec3 v = s_.vel[i] + h * (inv_m * force_[i]);
       v.z -= h * g;
       s_.vel[i] = v;
       s_.pos[i] += dt_ * v;
       if constexpr (Frictional) s_.omega[i] += (h * inv_i) * torque_[i];
+      if (norm2(s_.pos[i] - nl_.pos_at_build[i]) > lim2) moved = 1;
     }
+    const auto t1 = clock::now();
     // 3. neighbour list
-    if (nl_.needs_rebuild(s_, skin_)) rebuild();
+    if (moved) rebuild();
+    const auto t2 = clock::now();
     // 4. forces
     compute_forces(true);
+    const auto t3 = clock::now();
     // 5. half kick
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n_; ++i) {
@@ -62,15 +94,30 @@ class SimulationImpl final : public Simulation {
       s_.vel[i] = v;
       if constexpr (Frictional) s_.omega[i] += (h * inv_i) * torque_[i];
     }
-    ke_ = compute_ke();
+    ke_ = compute_ke(true);
     // 6.
     ++s_.step;
     s_.time = static_cast<double>(s_.step) * dt_;
+    const auto t4 = clock::now();
+    timing_.integration += std::chrono::duration<double>((t1 - t0) + (t4 - t3)).count();
+    timing_.neighbor += std::chrono::duration<double>(t2 - t1).count();
+    timing_.forces += std::chrono::duration<double>(t3 - t2).count();
+    ++timing_.steps;
   }
 
   State& state() override { return s_; }
   const State& state() const override { return s_; }
   double kinetic_energy() const override { return ke_; }
+  Energies energies() const override {
+    Energies e;
+    e.kinetic = ke_ * static_cast<double>(n_);
+    e.elastic = elastic_;
+    double pe = 0;
+    for (const auto& p : s_.pos) pe += units::mass * gravity_ * p.z;
+    e.potential = pe;
+    e.dissipated = s_.dissipated.total();
+    return e;
+  }
   std::int64_t contact_count() const override { return contacts_; }
   double max_overlap() const override { return max_overlap_; }
   std::uint32_t max_overlap_grain() const override {
@@ -103,6 +150,8 @@ class SimulationImpl final : public Simulation {
     return out;
   }
   const NeighborList& neighbors() const override { return nl_; }
+  StepTiming timing() const override { return timing_; }
+  Carry carry() const override { return Carry{force_, torque_, nl_.pos_at_build}; }
   double dt() const override { return dt_; }
   bool frictional() const override { return Frictional; }
   void rebuild_neighbors() override {
@@ -152,23 +201,30 @@ class SimulationImpl final : public Simulation {
     h = std::move(sorted);
   }
 
-  void rebuild() {
-    nl_.build(s_, skin_);
+  void resize_pairs() {
     const std::size_t m = nl_.size();
     fpair_.assign(m, Vec3{});
     fn_.assign(m, 0.0);
+    fdn_pair_.assign(m, Vec3{});
+    fdn_grain_.assign(n_, Vec3{});
     if constexpr (Frictional) {
-      s_.history.rekey(nl_.keys);
       tq_.assign(m, Vec3{});
+      ftan_pair_.assign(m, Vec3{});
+      ftan_grain_.assign(n_, Vec3{});
     }
+    sums_.assign((m + kPairBlock - 1) / kPairBlock, PairSums{});
+  }
+
+  void rebuild() {
+    nl_.build(s_, skin_, true);
+    resize_pairs();
+    if constexpr (Frictional) s_.history.rekey(nl_.keys);
   }
 
   void compute_forces(bool update) {
     const std::size_t m = nl_.size();
     const double radius = units::radius;
     const double m_grain = 0.5 * units::mass, m_bed = units::mass;  // m_eff
-    std::int64_t contacts = 0;
-    double max_ov = 0;
     const auto* ii = nl_.i_of.data();
     const auto* jj = nl_.j.data();
     const Vec3* pos = s_.pos.data();
@@ -178,87 +234,170 @@ class SimulationImpl final : public Simulation {
     const std::size_t n = n_;
     const ContactParams p = p_;
     const double dt = dt_;
+    const double ddt = update ? dt : 0.0;  // the setup evaluation integrates no dissipation
     Vec3* fpair = fpair_.data();
     double* fnv = fn_.data();
     [[maybe_unused]] Vec3* tq = tq_.data();
+    Vec3* fdn = fdn_pair_.data();
+    [[maybe_unused]] Vec3* ftan = ftan_pair_.data();
     [[maybe_unused]] Vec3* xi = s_.history.xi.data();
     [[maybe_unused]] const Vec3* omega = s_.omega.data();
-#pragma omp parallel for schedule(static) reduction(+ : contacts) reduction(max : max_ov)
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::uint32_t i = ii[k], a = jj[k];
-      const bool is_bed = a >= n;
-      const Vec3 pj = is_bed ? bed[a - n] : pos[a];
-      const Vec3 d = min_image(pos[i] - pj, box);
-      const double r2 = norm2(d);
-      if (r2 >= 1.0) {
-        fpair[k] = Vec3{};
-        fnv[k] = 0;
-        if constexpr (Frictional) {
-          xi[k] = Vec3{};  // Δs_t is dropped when the contact opens
-          tq[k] = Vec3{};
+    const std::size_t nblocks = sums_.size();
+    PairSums* sums = sums_.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      PairSums ps;
+      const std::size_t kend = std::min(m, (b + 1) * kPairBlock);
+      for (std::size_t k = b * kPairBlock; k < kend; ++k) {
+        const std::uint32_t i = ii[k], a = jj[k];
+        const bool is_bed = a >= n;
+        const Vec3 pj = is_bed ? bed[a - n] : pos[a];
+        const Vec3 d = min_image(pos[i] - pj, box);
+        const double r2 = norm2(d);
+        if (r2 >= 1.0) {
+          fpair[k] = Vec3{};
+          fnv[k] = 0;
+          fdn[k] = Vec3{};
+          if constexpr (Frictional) {
+            // Δs_t is dropped when the contact opens; its spring energy is lost (for Hertz it is ~0 there).
+            if constexpr (L == LawKind::hooke) ps.d_coulomb += 0.5 * p.kt * norm2(xi[k]);
+            xi[k] = Vec3{};
+            tq[k] = Vec3{};
+            ftan[k] = Vec3{};
+          }
+          continue;
         }
-        continue;
+        const double r = std::sqrt(r2);
+        const Vec3 nrm = (1.0 / r) * d;
+        const double delta = units::diameter - r;
+        const double m_eff = is_bed ? m_bed : m_grain;
+        const Vec3 v = is_bed ? vel[i] : vel[i] - vel[a];
+        const double vn = dot(v, nrm);
+        const double f = law_factor<L>(delta);
+        const double fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
+        ++ps.contacts;
+        ps.max_overlap = std::max(ps.max_overlap, delta);
+        const double fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
+        fdn[k] = fdamp * nrm;
+        ps.d_normal -= fdamp * vn * ddt;
+        if constexpr (L == LawKind::hertz) {
+          ps.elastic += 0.4 * p.kn * delta * delta * f;  // (2/5) k_n δ^{5/2}
+        } else {
+          ps.elastic += 0.5 * p.kn * delta * delta;
+        }
+        fnv[k] = fn;
+        if constexpr (Frictional) {
+          const Vec3 vt = v - vn * nrm;
+          const Vec3 w = is_bed ? radius * omega[i] : radius * (omega[i] + omega[a]);
+          const Vec3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
+          const double u_old = 0.5 * f * p.kt * norm2(xi[k]);
+          const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, xi[k]);  // Eq. 3
+          const double u_new = 0.5 * f * p.kt * norm2(xi[k]);
+          ps.elastic += u_new;
+          // Tangential work on the relative motion not stored in the spring is dissipated.
+          const double lost = -dot(ft, vtr) * ddt - (update ? u_new - u_old : 0.0);
+          const double ft2 = norm2(ft), cap = p.mu * std::fabs(fn);
+          if (ft2 >= cap * cap * (1 - 1e-12)) ps.d_coulomb += lost;
+          else ps.d_tangential += lost;
+          fpair[k] = fn * nrm + ft;
+          ftan[k] = ft;
+          tq[k] = -radius * cross(nrm, ft);  // same for i and j (equal radii)
+        } else {
+          fpair[k] = fn * nrm;
+        }
       }
-      const double r = std::sqrt(r2);
-      const Vec3 nrm = (1.0 / r) * d;
-      const double delta = units::diameter - r;
-      const double m_eff = is_bed ? m_bed : m_grain;
-      const Vec3 v = is_bed ? vel[i] : vel[i] - vel[a];
-      const double vn = dot(v, nrm);
-      const double f = law_factor<L>(delta);
-      const double fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
-      ++contacts;
-      max_ov = std::max(max_ov, delta);
-      fnv[k] = fn;
-      if constexpr (Frictional) {
-        const Vec3 vt = v - vn * nrm;
-        const Vec3 w = is_bed ? radius * omega[i] : radius * (omega[i] + omega[a]);
-        const Vec3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
-        const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, xi[k]);  // Eq. 3
-        fpair[k] = fn * nrm + ft;
-        tq[k] = -radius * cross(nrm, ft);  // same for i and j (equal radii)
-      } else {
-        fpair[k] = fn * nrm;
-      }
+      sums[b] = ps;
     }
-    contacts_ = contacts;
-    max_overlap_ = max_ov;
+    PairSums total;
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      total.elastic += sums[b].elastic;
+      total.d_normal += sums[b].d_normal;
+      total.d_tangential += sums[b].d_tangential;
+      total.d_coulomb += sums[b].d_coulomb;
+      total.contacts += sums[b].contacts;
+      total.max_overlap = std::max(total.max_overlap, sums[b].max_overlap);
+    }
+    contacts_ = total.contacts;
+    max_overlap_ = total.max_overlap;
+    elastic_ = total.elastic;
+    s_.dissipated.normal_dashpot += total.d_normal;
+    s_.dissipated.tangential_dashpot += total.d_tangential;
+    s_.dissipated.coulomb += total.d_coulomb;
     // Deterministic gather.
     const auto* rs = nl_.row_start.data();
     const auto* rvs = nl_.rev_start.data();
     const auto* rvp = nl_.rev_pair.data();
+    Vec3* force = force_.data();
+    [[maybe_unused]] Vec3* torque = torque_.data();
+    Vec3* fdn_g = fdn_grain_.data();
+    [[maybe_unused]] Vec3* ftan_g = ftan_grain_.data();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      Vec3 fsum{}, tsum{};
+      Vec3 fsum{}, tsum{}, dsum{}, tansum{};
       for (std::uint32_t k = rs[i]; k < rs[i + 1]; ++k) {
         fsum += fpair[k];
-        if constexpr (Frictional) tsum += tq[k];
+        dsum += fdn[k];
+        if constexpr (Frictional) {
+          tsum += tq[k];
+          tansum += ftan[k];
+        }
       }
       for (std::uint32_t q = rvs[i]; q < rvs[i + 1]; ++q) {
         const std::uint32_t k = rvp[q];
         fsum -= fpair[k];
-        if constexpr (Frictional) tsum += tq[k];
+        dsum -= fdn[k];
+        if constexpr (Frictional) {
+          tsum += tq[k];
+          tansum -= ftan[k];
+        }
       }
-      force_[i] = fsum;
-      if constexpr (Frictional) torque_[i] = tsum;
+      force[i] = fsum;
+      fdn_g[i] = dsum;
+      if constexpr (Frictional) {
+        torque[i] = tsum;
+        ftan_g[i] = tansum;
+      }
     }
   }
 
-  double compute_ke() const {
-    const std::size_t nblocks = (n_ + kKeBlock - 1) / kKeBlock;
-    std::vector<double> partial(nblocks, 0.0);
+  // Mean KE per grain at full-step velocities. With `audit`, also completes the dissipation of this step:
+  // the pair loop integrated the dashpot work with half-step velocities, F·v(t+δt/2) δt; the work the
+  // integrator actually does is F·v(t+δt) δt to second order, and v(t+δt) − v(t+δt/2) = (δt/2) a, so the
+  // missing part is δt (δt/2) Σ_grains a·F_d (+ α·τ for the tangential force). Summed per grain here.
+  double compute_ke(bool audit = false) {
+    const std::size_t nblocks = (n_ + kGrainBlock - 1) / kGrainBlock;
+    ke_blocks_.resize(3 * nblocks);
+    double* partial = ke_blocks_.data();
+    const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia, g = gravity_;
 #pragma omp parallel for schedule(static)
     for (std::size_t b = 0; b < nblocks; ++b) {
-      double sum = 0;
-      const std::size_t end = std::min(n_, (b + 1) * kKeBlock);
-      for (std::size_t i = b * kKeBlock; i < end; ++i) {
+      double sum = 0, corr_n = 0, corr_t = 0;
+      const std::size_t end = std::min(n_, (b + 1) * kGrainBlock);
+      for (std::size_t i = b * kGrainBlock; i < end; ++i) {
         sum += 0.5 * units::mass * norm2(s_.vel[i]);
         if constexpr (Frictional) sum += 0.5 * units::inertia * norm2(s_.omega[i]);
+        if (audit) {
+          Vec3 a = inv_m * force_[i];
+          a.z -= g;
+          corr_n += dot(a, fdn_grain_[i]);
+          if constexpr (Frictional) corr_t += dot(a, ftan_grain_[i]) + inv_i * norm2(torque_[i]);
+        }
       }
-      partial[b] = sum;
+      partial[3 * b] = sum;
+      partial[3 * b + 1] = corr_n;
+      partial[3 * b + 2] = corr_t;
     }
-    double total = 0;
-    for (double x : partial) total += x;
+    double total = 0, cn = 0, ct = 0;
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      total += partial[3 * b];
+      cn += partial[3 * b + 1];
+      ct += partial[3 * b + 2];
+    }
+    if (audit) {
+      const double w = dt_ * 0.5 * dt_;
+      s_.dissipated.normal_dashpot -= w * cn;
+      s_.dissipated.tangential_dashpot -= w * ct;
+    }
     return n_ > 0 ? total / static_cast<double>(n_) : 0.0;
   }
 
@@ -270,41 +409,94 @@ class SimulationImpl final : public Simulation {
   NeighborList nl_;
   std::vector<Vec3> force_, torque_;
   std::vector<Vec3> fpair_, tq_;
+  // Dissipative parts for the energy audit: per pair, and gathered per grain.
+  std::vector<Vec3> fdn_pair_, ftan_pair_, fdn_grain_, ftan_grain_;
   std::vector<double> fn_;
-  double ke_ = 0;
+  std::vector<PairSums> sums_;
+  std::vector<double> ke_blocks_;
+  double ke_ = 0, elastic_ = 0;
+  StepTiming timing_;
   std::int64_t contacts_ = 0;
   double max_overlap_ = 0;
 };
 
 template <bool F>
-std::unique_ptr<Simulation> make_with_friction(const Scene& sc, State s, SimOptions o) {
-  if (sc.law == LawKind::hertz) return std::make_unique<SimulationImpl<F, LawKind::hertz>>(sc, std::move(s), o);
-  return std::make_unique<SimulationImpl<F, LawKind::hooke>>(sc, std::move(s), o);
+std::unique_ptr<Simulation> make_with_friction(const Scene& sc, State s, SimOptions o, const Carry* c) {
+  if (sc.law == LawKind::hertz) return std::make_unique<SimulationImpl<F, LawKind::hertz>>(sc, std::move(s), o, c);
+  return std::make_unique<SimulationImpl<F, LawKind::hooke>>(sc, std::move(s), o, c);
+}
+
+Vec3 wrapped(Vec3 p, const Box& b) {
+  p.x -= b.lx * std::floor(p.x / b.lx);
+  p.y -= b.ly * std::floor(p.y / b.ly);
+  if (p.x >= b.lx) p.x = 0;
+  if (p.y >= b.ly) p.y = 0;
+  return p;
 }
 
 }  // namespace
 
 // The one place where the law and the friction variant are chosen.
-std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options) {
-  if (scene.frictionless() && !options.force_general) return make_with_friction<false>(scene, std::move(initial), options);
-  return make_with_friction<true>(scene, std::move(initial), options);
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options,
+                                            const Carry* carry) {
+  if (scene.frictionless() && !options.force_general)
+    return make_with_friction<false>(scene, std::move(initial), options, carry);
+  return make_with_friction<true>(scene, std::move(initial), options, carry);
 }
 
-RunResult run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps,
-                      const std::function<void(const Simulation&)>& on_frame,
-                      const std::function<void(const std::string&)>& progress) {
+Frame snapshot(const State& s) {
+  Frame f{s.step, s.time, s.pos, s.vel, s.omega};
+  for (auto& p : f.pos) p = wrapped(p, s.box);
+  return f;
+}
+
+RunRecord begin_run(const Simulation& sim) {
+  RunRecord r;
+  const auto& st = sim.state();
+  r.first_step = st.step;
+  const auto e = sim.energies();
+  r.energy0 = e.kinetic + e.elastic + e.dissipated;
+  r.potential0 = e.potential;
+  double zmax = 0, kmax = 0;
+  for (std::size_t i = 0; i < st.pos.size(); ++i) {
+    zmax = std::max(zmax, st.pos[i].z);
+    kmax = std::max(kmax, 0.5 * units::mass * norm2(st.vel[i]));
+  }
+  r.z_limit = zmax + 100.0 * units::diameter + 10.0 * kmax / (units::mass * units::gravity);
+  return r;
+}
+
+double energy_residual(const Simulation& sim, const RunRecord& r) {
+  const auto e = sim.energies();
+  const double gravity_work = r.potential0 - e.potential;
+  const double lhs = e.kinetic + e.elastic + e.dissipated - gravity_work;
+  const double scale = std::max({std::fabs(gravity_work), r.energy0, 1e-300});
+  return (lhs - r.energy0) / scale;
+}
+
+bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& rec,
+                 const RunHooks& hooks) {
   using clock = std::chrono::steady_clock;
-  RunResult res;
   const auto t0 = clock::now();
+  const double wall0 = rec.wall_seconds;
   auto last_report = t0;
   double last_ke = sim.kinetic_energy();
   double last_report_time = sim.state().time;
+  std::int64_t last_report_step = sim.state().step;
   State& st = sim.state();
   auto observe = [&]() {
-    res.observations.push_back(
-        {st.step, st.time, sim.kinetic_energy(), sim.contact_count(), sim.max_overlap()});
+    rec.observations.push_back({st.step, st.time, sim.kinetic_energy(), sim.contact_count(), sim.max_overlap(),
+                                energy_residual(sim, rec)});
   };
-  auto check_guards = [&]() {
+  auto fail = [&](const std::string& what, std::size_t grain, const std::string& advice) {
+    std::ostringstream o;
+    o << "numerical guard: " << what << " at step " << st.step << " (grain " << grain << "); " << advice;
+    throw GuardError(o.str());
+  };
+  char dtbuf[64];
+  std::snprintf(dtbuf, sizeof dtbuf, "try run.dt_factor <= %g", 0.5 * scene.dt_factor);
+  const std::string dt_advice = dtbuf;
+  auto check_guards = [&](bool full) {
     const double ke = sim.kinetic_energy();
     if (!std::isfinite(ke)) {
       std::size_t bad = 0;
@@ -313,40 +505,66 @@ RunResult run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_step
           bad = i;
           break;
         }
-      std::ostringstream o;
-      o << "numerical guard: non-finite state at step " << st.step << " (grain " << bad
-        << "); the time step is probably too long: try run.dt_factor <= " << 0.5 * scene.dt_factor;
-      throw GuardError(o.str());
+      fail("non-finite state", bad, "the time step is probably too long: " + dt_advice);
     }
     if (sim.max_overlap() > scene.max_overlap) {
       std::ostringstream o;
-      o << "numerical guard: overlap " << sim.max_overlap() << " d above run.max_overlap = " << scene.max_overlap
-        << " at step " << st.step << " (grain " << sim.max_overlap_grain()
-        << "); suggested: a larger contact.kn or run.dt_factor <= " << 0.5 * scene.dt_factor;
-      throw GuardError(o.str());
+      o << "overlap " << sim.max_overlap() << " d above run.max_overlap = " << scene.max_overlap;
+      fail(o.str(), sim.max_overlap_grain(), "grains are too soft or the step too long: " + dt_advice);
+    }
+    if (rec.settling_began && ke > 1e6 * scene.ke_stop) {
+      std::ostringstream o;
+      o << "kinetic energy per grain grew to " << ke << " mgd after settling began (10^6 ke_stop)";
+      fail(o.str(), 0, "energy is being created: " + dt_advice);
+    }
+    if (!full) return;
+    for (std::size_t i = 0; i < st.pos.size(); ++i) {
+      if (st.pos[i].z < -units::diameter) {
+        std::ostringstream o;
+        o << "grain below the bed (z = " << st.pos[i].z << ")";
+        fail(o.str(), i, "it passed through the bed: " + dt_advice);
+      }
+      if (st.pos[i].z > rec.z_limit) {
+        std::ostringstream o;
+        o << "grain far above the pile (z = " << st.pos[i].z << " > " << rec.z_limit << ")";
+        fail(o.str(), i, "energy is being created: " + dt_advice);
+      }
     }
   };
-  const std::int64_t start_step = st.step;
-  if (res.observations.empty()) observe();
-  if (on_frame && scene.frame_every > 0) on_frame(sim);
-  res.stop_reason = "max_steps";
-  for (std::int64_t k = 0; k < max_steps; ++k) {
-    sim.step();
-    check_guards();
-    const double ke = sim.kinetic_energy();
-    if (!st.ke_armed && ke > 10.0 * scene.ke_stop) st.ke_armed = true;
-    const bool done = st.ke_armed && ke < scene.ke_stop;
-    if ((st.step - start_step) % scene.observe_every == 0 || done) observe();
-    if (on_frame && scene.frame_every > 0 && st.step % scene.frame_every == 0) on_frame(sim);
-    if (done) {
-      res.stop_reason = "ke_stop";
+  if (rec.observations.empty()) observe();
+  if (rec.frames.empty()) rec.frames.push_back(snapshot(st));
+  rec.stop_reason.clear();
+  bool finished = false;
+  while (true) {
+    if (st.step - rec.first_step >= max_steps) {
+      rec.stop_reason = "max_steps";
+      finished = true;
       break;
     }
-    if (progress && (k & 1023) == 0) {
+    if (hooks.stop_flag && *hooks.stop_flag) break;
+    sim.step();
+    const std::int64_t since = st.step - rec.first_step;
+    const bool sample = since % scene.observe_every == 0;
+    check_guards(sample);
+    const double ke = sim.kinetic_energy();
+    if (!st.ke_armed && ke > 10.0 * scene.ke_stop) st.ke_armed = true;
+    rec.ke_peak = std::max(rec.ke_peak, ke);
+    if (rec.ke_peak > 1e5 * scene.ke_stop && ke < 1e3 * scene.ke_stop) rec.settling_began = true;
+    const bool done = st.ke_armed && ke < scene.ke_stop;
+    if (sample || done) observe();
+    if (scene.frame_every > 0 && since % scene.frame_every == 0) rec.frames.push_back(snapshot(st));
+    if (done) {
+      rec.stop_reason = "ke_stop";
+      finished = true;
+      break;
+    }
+    if ((since & 1023) == 0) {
       const auto now = clock::now();
-      if (now - last_report > std::chrono::seconds(10)) {
-        const double wall = std::chrono::duration<double>(now - t0).count();
-        const double sps = static_cast<double>(st.step - start_step) / wall;
+      rec.wall_seconds = wall0 + std::chrono::duration<double>(now - t0).count();
+      if (hooks.checkpoint_due && hooks.checkpoint && hooks.checkpoint_due()) hooks.checkpoint(sim, rec);
+      if (hooks.progress && now - last_report > std::chrono::seconds(10)) {
+        const double wall = std::chrono::duration<double>(now - last_report).count();
+        const double sps = static_cast<double>(st.step - last_report_step) / wall;
         // Time left from the exponential decay rate of KE since the last report.
         std::string eta = "?";
         const double dtime = st.time - last_report_time;
@@ -364,16 +582,18 @@ RunResult run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_step
                       "step %lld  t %.3f  KE/grain %.3e  contacts %lld  %.0f steps/s  eta(ke_stop) %s",
                       static_cast<long long>(st.step), st.time, ke, static_cast<long long>(sim.contact_count()),
                       sps, eta.c_str());
-        progress(line);
+        hooks.progress(line);
         last_report = now;
         last_ke = ke;
         last_report_time = st.time;
+        last_report_step = st.step;
       }
     }
   }
-  res.steps = st.step - start_step;
-  res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
-  return res;
+  if (finished && rec.frames.back().step != st.step) rec.frames.push_back(snapshot(st));
+  if (finished && rec.observations.back().step != st.step) observe();
+  rec.wall_seconds = wall0 + std::chrono::duration<double>(clock::now() - t0).count();
+  return finished;
 }
 
 }  // namespace dem

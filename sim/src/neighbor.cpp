@@ -13,14 +13,15 @@ double wrap(double x, double l) {
 }
 }  // namespace
 
-void NeighborList::build(State& s, double skin) {
+void NeighborList::build(State& s, double skin, bool wrap_positions) {
   const auto n = static_cast<std::size_t>(s.n);
   const std::size_t nb = s.bed.size();
   cutoff = 1.0 + skin;
-  for (auto& p : s.pos) {
-    p.x = wrap(p.x, s.box.lx);
-    p.y = wrap(p.y, s.box.ly);
-  }
+  if (wrap_positions)
+    for (auto& p : s.pos) {
+      p.x = wrap(p.x, s.box.lx);
+      p.y = wrap(p.y, s.box.ly);
+    }
   // Cells of side ≥ cutoff; z from the lowest sphere to the highest grain.
   double zmin = INFINITY, zmax = -INFINITY;
   for (const auto& p : s.pos) {

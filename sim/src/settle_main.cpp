@@ -1,6 +1,10 @@
 // settle: drop N spheres on a rough bed and let them come to rest (Silbert et al. 2002, Sec. II).
 // Usage and exit codes: README.md, "settle".
 #include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -16,17 +20,18 @@
 #include "dem/units.hpp"
 
 namespace {
-constexpr int kExitInput = 2, kExitGuard = 3, kExitIo = 4;
+constexpr int kExitInput = 2, kExitGuard = 3, kExitIo = 4, kExitInterrupted = 5;
 
-dem::Frame snapshot(const dem::State& s) { return dem::Frame{s.step, s.time, s.pos, s.vel, s.omega}; }
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_signal(int) { g_stop = 1; }
 
-// Wraps x, y into the cell for output (the integrator wraps only at list rebuilds).
-void wrap_frame(dem::Frame& f, const dem::Box& b) {
-  for (auto& p : f.pos) {
-    p.x -= b.lx * std::floor(p.x / b.lx);
-    p.y -= b.ly * std::floor(p.y / b.ly);
-    if (p.x >= b.lx) p.x = 0;
-    if (p.y >= b.ly) p.y = 0;
+// Scene identity of an existing output (empty when unreadable).
+std::string output_scene_sha(const std::string& path) {
+  if (!std::filesystem::exists(path)) return {};
+  try {
+    return dem::scene_from_text(dem::read_state(path).scene_text, path).sha256();
+  } catch (const std::exception&) {
+    return {};
   }
 }
 }  // namespace
@@ -37,7 +42,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   int threads = 0;
   std::int64_t max_steps = -1;
-  bool print_scene = false;
+  bool print_scene = false, resume = false;
+  std::string checkpoint_path;
+  double checkpoint_every = 600;
   app.add_option("scene", scene_path, "scene file (TOML)")->required();
   app.add_option("-o,--output", out_path, "output file (HDF5, H5MD layout)");
   app.add_option("--set", sets, "override a scene key: section.key=value (repeatable)");
@@ -45,6 +52,10 @@ int main(int argc, char** argv) {
   app.add_option("--from", from_path, "start from the last frame of an earlier output");
   app.add_option("--max-steps", max_steps, "override run.max_steps")->check(CLI::Range(int64_t{1}, int64_t{1'000'000'000'000}));
   app.add_flag("--print-scene", print_scene, "print the resolved scene and its SHA-256, then exit");
+  app.add_option("--checkpoint", checkpoint_path, "write an exact checkpoint here periodically and on SIGTERM/SIGINT");
+  app.add_option("--checkpoint-every", checkpoint_every, "seconds of wall time between checkpoints (default 600)")
+      ->check(CLI::Range(0.01, 1e7));
+  app.add_flag("--resume", resume, "continue from --checkpoint if it exists (else start afresh)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -86,68 +97,111 @@ int main(int argc, char** argv) {
   if (threads > 0) omp_set_num_threads(threads);
   const int used_threads = omp_get_max_threads();
 
-  dem::State initial;
+  if (resume && checkpoint_path.empty()) {
+    std::cerr << "settle: --resume needs --checkpoint FILE\n";
+    return kExitInput;
+  }
+  const std::string scene_text = scene.to_toml(), scene_sha = scene.sha256();
+  if (resume && output_scene_sha(out_path) == scene_sha) {
+    std::cerr << "settle: " << out_path << " already holds this scene's finished run; nothing to do\n";
+    return 0;
+  }
+
+  std::unique_ptr<dem::Simulation> sim;
+  dem::RunRecord record;
+  bool resumed = false;
   try {
-    if (!from_path.empty()) {
-      auto loaded = dem::read_state(from_path);
-      initial = std::move(loaded.state);
-      if (initial.n != scene.n)
-        throw dem::InputError("--from state has " + std::to_string(initial.n) + " grains but packing.n = " +
-                              std::to_string(scene.n) + "; they must match");
-      if (initial.box.lx != scene.cell_x || initial.box.ly != scene.cell_y)
-        throw dem::InputError("--from state's cell differs from packing.cell; they must match");
-      if (initial.omega.size() != initial.pos.size()) initial.omega.assign(initial.pos.size(), dem::Vec3{});
-      initial.ke_armed = true;  // a state given by the user may already be at rest
+    if (resume && std::filesystem::exists(checkpoint_path)) {
+      auto ck = dem::read_checkpoint(checkpoint_path);
+      if (ck.scene_sha256 != scene_sha)
+        throw dem::InputError("checkpoint '" + checkpoint_path + "' belongs to another scene (sha256 " +
+                              ck.scene_sha256 + ", this scene " + scene_sha + ")");
+      if (ck.state.n != scene.n) throw dem::InputError("checkpoint grain count differs from packing.n");
+      sim = dem::make_simulation(scene, std::move(ck.state), {}, &ck.carry);
+      record = std::move(ck.record);
+      resumed = true;
+      std::cerr << "settle: resuming from " << checkpoint_path << " at step " << sim->state().step << "\n";
     } else {
-      initial = dem::make_initial_state(scene);
+      dem::State initial;
+      if (!from_path.empty()) {
+        auto loaded = dem::read_state(from_path);
+        initial = std::move(loaded.state);
+        if (initial.n != scene.n)
+          throw dem::InputError("--from state has " + std::to_string(initial.n) + " grains but packing.n = " +
+                                std::to_string(scene.n) + "; they must match");
+        if (initial.box.lx != scene.cell_x || initial.box.ly != scene.cell_y)
+          throw dem::InputError("--from state's cell differs from packing.cell; they must match");
+        if (initial.omega.size() != initial.pos.size()) initial.omega.assign(initial.pos.size(), dem::Vec3{});
+        for (std::size_t i = 0; i < initial.pos.size(); ++i)
+          if (initial.pos[i].z < 0)
+            throw dem::InputError("--from state has grain " + std::to_string(i) + " below the bed (z = " +
+                                  std::to_string(initial.pos[i].z) + "); accepted: z >= 0");
+        initial.ke_armed = true;  // a state given by the user may already be at rest
+      } else {
+        initial = dem::make_initial_state(scene);
+      }
+      sim = dem::make_simulation(scene, std::move(initial));
+      if (!from_path.empty() && sim->max_overlap() > 0.05)
+        throw dem::InputError("--from state has an overlap of " + std::to_string(sim->max_overlap()) + " d (grain " +
+                              std::to_string(sim->max_overlap_grain()) + "); accepted: at most 0.05 d");
+      record = dem::begin_run(*sim);
     }
   } catch (const dem::InputError& e) {
     std::cerr << "settle: " << e.what() << "\n";
     return kExitInput;
   }
 
-  auto sim = dem::make_simulation(scene, std::move(initial));
-  if (!from_path.empty()) {
-    // Refuse a state that would blow up: overlaps above 5% of d or grains below the bed.
-    if (sim->max_overlap() > 0.05) {
-      std::cerr << "settle: --from state has an overlap of " << sim->max_overlap()
-                << " d (grain " << sim->max_overlap_grain() << "); accepted: at most 0.05 d\n";
-      return kExitInput;
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  using clock = std::chrono::steady_clock;
+  auto last_checkpoint = clock::now();
+  auto save_checkpoint = [&](const dem::Simulation& s, const dem::RunRecord& r) {
+    try {
+      dem::write_checkpoint(checkpoint_path, s, r, scene_text, scene_sha);
+    } catch (const std::exception& e) {
+      std::cerr << "settle: warning: checkpoint not written (" << e.what() << "); the previous one is kept\n";
     }
-    for (std::size_t i = 0; i < sim->state().pos.size(); ++i)
-      if (sim->state().pos[i].z < 0) {
-        std::cerr << "settle: --from state has grain " << i << " below the bed (z = " << sim->state().pos[i].z
-                  << "); accepted: z >= 0\n";
-        return kExitInput;
-      }
-  }
-  std::vector<dem::Frame> frames;
-  frames.push_back(snapshot(sim->state()));
-  auto on_frame = [&](const dem::Simulation& s) {
-    if (s.state().step != frames.back().step) frames.push_back(snapshot(s.state()));
+    last_checkpoint = clock::now();
   };
-  auto progress = [](const std::string& line) { std::cerr << "settle: " << line << std::endl; };
-  dem::RunResult res;
+  dem::RunHooks hooks;
+  hooks.progress = [](const std::string& line) { std::cerr << "settle: " << line << std::endl; };
+  if (!checkpoint_path.empty()) {
+    hooks.checkpoint_due = [&] { return clock::now() - last_checkpoint > std::chrono::duration<double>(checkpoint_every); };
+    hooks.checkpoint = save_checkpoint;
+  }
+  hooks.stop_flag = &g_stop;
+  bool finished = false;
   try {
-    res = dem::run_to_rest(*sim, scene, scene.max_steps, on_frame, progress);
+    finished = dem::run_to_rest(*sim, scene, scene.max_steps, record, hooks);
   } catch (const dem::GuardError& e) {
     std::cerr << "settle: " << e.what() << "\n";
+    if (!checkpoint_path.empty()) std::cerr << "settle: the last good checkpoint is kept: " << checkpoint_path << "\n";
     return kExitGuard;
   }
-  if (frames.back().step != sim->state().step) frames.push_back(snapshot(sim->state()));
-  for (auto& f : frames) wrap_frame(f, sim->state().box);
+  if (!finished) {
+    if (checkpoint_path.empty()) {
+      std::cerr << "settle: interrupted at step " << sim->state().step << "; no --checkpoint was given, nothing kept\n";
+    } else {
+      save_checkpoint(*sim, record);
+      std::cerr << "settle: interrupted at step " << sim->state().step << "; checkpoint written to " << checkpoint_path
+                << " (continue with --resume)\n";
+    }
+    return kExitInterrupted;
+  }
 
   dem::OutputData out;
   out.final_state = sim->state();
-  out.frames = std::move(frames);
+  out.frames = record.frames;
   out.contacts = sim->contacts();
   out.frictional = sim->frictional();
-  out.observations = res.observations;
+  out.observations = record.observations;
   const auto cp = scene.contact_params();
+  const auto en = sim->energies();
+  const auto& st = sim->state();
   auto& P = out.parameters;
   P["schema"] = std::string(dem::kSchema);
-  P["scene"] = scene.to_toml();
-  P["scene_sha256"] = scene.sha256();
+  P["scene"] = scene_text;
+  P["scene_sha256"] = scene_sha;
   P["seed"] = scene.seed;
   P["git_commit"] = std::string(build_info::git_commit);
   P["git_dirty"] = static_cast<std::int64_t>(build_info::git_dirty);
@@ -158,16 +212,25 @@ int main(int argc, char** argv) {
   P["threads"] = static_cast<std::int64_t>(used_threads);
   P["command_line"] = cmdline.str();
   P["from"] = from_path;
-  P["stop_reason"] = res.stop_reason;
-  P["steps"] = sim->state().step;
-  P["wall_seconds"] = res.wall_seconds;
+  P["resumed"] = static_cast<std::int64_t>(resumed);
+  P["stop_reason"] = record.stop_reason;
+  P["steps"] = st.step;
+  P["wall_seconds"] = record.wall_seconds;
   P["gamma_n"] = cp.gamma_n;
   P["gamma_t"] = cp.gamma_t;
   P["kt"] = cp.kt;
   P["dt"] = scene.dt();
   P["collision_time"] = dem::collision_time(cp.kn, cp.gamma_n, 0.5 * dem::units::mass);
   P["final_kinetic_energy"] = sim->kinetic_energy();
-  P["n_bed"] = static_cast<std::int64_t>(sim->state().bed.size());
+  P["max_overlap"] = sim->max_overlap();
+  P["n_bed"] = static_cast<std::int64_t>(st.bed.size());
+  P["energy_gravity_work"] = record.potential0 - en.potential;
+  P["energy_kinetic"] = en.kinetic;
+  P["energy_elastic"] = en.elastic;
+  P["energy_dissipated_normal"] = st.dissipated.normal_dashpot;
+  P["energy_dissipated_tangential"] = st.dissipated.tangential_dashpot;
+  P["energy_dissipated_coulomb"] = st.dissipated.coulomb;
+  P["energy_residual"] = dem::energy_residual(*sim, record);
   P["unit_length"] = std::string(dem::units::length_name);
   P["unit_mass"] = std::string(dem::units::mass_name);
   P["unit_time"] = std::string(dem::units::time_name);
@@ -177,7 +240,13 @@ int main(int argc, char** argv) {
     std::cerr << "settle: " << e.what() << "\n";
     return kExitIo;
   }
-  std::cerr << "settle: " << res.stop_reason << " after " << res.steps << " steps, " << res.wall_seconds
-            << " s wall, KE/grain " << sim->kinetic_energy() << ", " << sim->contact_count() << " contacts\n";
+  if (!checkpoint_path.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(checkpoint_path, ec);  // the output is complete; a re-run with --resume is a no-op
+  }
+  std::cerr << "settle: " << record.stop_reason << " after " << (st.step - record.first_step) << " steps, "
+            << record.wall_seconds << " s wall, KE/grain " << sim->kinetic_energy() << ", " << sim->contact_count()
+            << " contacts, max overlap " << sim->max_overlap() << " d, energy residual "
+            << dem::energy_residual(*sim, record) << "\n";
   return 0;
 }

@@ -27,8 +27,10 @@ TEST(Pile, SettlesAndTheBedCarriesItsWeight) {
   for (double mu : {0.0, 0.5}) {
     const Scene sc = pile_scene(mu);
     auto sim = make_simulation(sc, make_initial_state(sc));
-    const auto res = run_to_rest(*sim, sc, 2'000'000, nullptr, nullptr);
-    ASSERT_EQ(res.stop_reason, "ke_stop") << "mu=" << mu;
+    auto rec = begin_run(*sim);
+    ASSERT_TRUE(run_to_rest(*sim, sc, 2'000'000, rec, {}));
+    ASSERT_EQ(rec.stop_reason, "ke_stop") << "mu=" << mu;
+    EXPECT_LT(std::fabs(energy_residual(*sim, rec)), 1e-3) << "energy balance, mu=" << mu;
     EXPECT_LT(sim->kinetic_energy(), sc.ke_stop);
     // Vertical force on the bed, averaged over 10^4 further steps, equals N m g within 1e-3.
     double sum = 0;

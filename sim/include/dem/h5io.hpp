@@ -13,12 +13,6 @@ namespace dem {
 
 inline constexpr const char* kSchema = "silbert-dem/1";
 
-struct Frame {
-  std::int64_t step;
-  double time;
-  std::vector<Vec3> pos, vel, omega;
-};
-
 using Attr = std::variant<std::string, double, std::int64_t>;
 
 struct OutputData {
@@ -41,5 +35,18 @@ struct LoadedState {
 };
 // Reads the last frame of a settle output. Throws InputError naming the problem.
 LoadedState read_state(const std::string& path);
+
+// Exact checkpoint: the State, what the integrator carries (Carry) and the RunRecord. Written to a
+// temporary file, flushed, synced and renamed over `path` (the previous checkpoint stays until then).
+inline constexpr const char* kCheckpointSchema = "silbert-dem-checkpoint/1";
+struct Checkpoint {
+  std::string scene_text, scene_sha256;
+  State state;
+  Carry carry;
+  RunRecord record;
+};
+void write_checkpoint(const std::string& path, const Simulation& sim, const RunRecord& record,
+                      const std::string& scene_text, const std::string& scene_sha256);
+Checkpoint read_checkpoint(const std::string& path);
 
 }  // namespace dem

@@ -6,23 +6,34 @@
 //   3. neighbour list rebuilt if some grain moved more than skin/2 since the last build (x, y wrapped then;
 //      contact history re-keyed, so it survives the rebuild)
 //   4. forces      pair loop at the new positions with the half-step velocities v, ω (so the dashpots and
-//                  the Δs_t increment see half-step velocities, as in LAMMPS); Δs_t ← Δs_t + v_tr δt
+//                  the Δs_t increment see half-step velocities, as in LAMMPS); Δs_t ← Δs_t + v_tr δt;
+//                  dissipated energy integrated with the same velocities
 //   5. half kick   as 1, with the new forces;  KE per grain (translational + rotational) summed here
-//   6. step ← step + 1, t ← t + δt
+//   6. step ← step + 1, t ← step·δt
 //
 // After step(): positions, velocities, spins, forces and Δs_t all belong to time t; the forces are those of
 // step 4 (evaluated with half-step velocities). Before the first step, forces are evaluated once at t = 0
-// without a history increment (LAMMPS "setup").
+// without a history increment (LAMMPS "setup"). What the integrator carries from one step to the next
+// beyond the State is the force and torque of the last evaluation and the neighbour-list reference
+// positions (Carry): a checkpoint stores them, so a resumed run is bitwise identical.
 //
 // Determinism: every pair is computed by exactly one thread and its force stored per pair; each grain then
-// sums its pairs in a fixed order (its own row, then the transposed list). Kinetic energy is summed in
-// fixed blocks of 4096 grains. No atomics, so results do not depend on the thread count.
+// sums its pairs in a fixed order (its own row, then the transposed list). Energies are summed in fixed
+// blocks (4096 grains, 1024 pairs) and the block sums added in order. No atomics, so results do not
+// depend on the thread count.
+//
+// Energy audit: E_kin + E_el − W_g + D = E_kin(0) + E_el(0), with W_g = m g Σ(z_0 − z) the work of gravity,
+// E_el = Σ k_n δ²/2 (Hertz: (2/5) k_n δ^{5/2}) + Σ f k_t |Δs_t|²/2, and D the dissipated energy (EnergyLedger).
+// The dashpot power is integrated with half-step velocities, so the residual is first order in δt
+// (measured in tests/sim/test_energy.cpp).
 //
 // Frictionless variant: Simulation<false, L> stores no Δs_t and no spins, and evaluates no tangential force.
 #pragma once
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -33,7 +44,7 @@
 
 namespace dem {
 
-// Diagnostic raised by a numerical guard (NaN/Inf, excessive overlap).
+// Diagnostic raised by a numerical guard.
 struct GuardError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -41,19 +52,37 @@ struct GuardError : std::runtime_error {
 struct Observation {
   std::int64_t step;
   double time;
-  double ke;             // mean KE per grain, mgd
-  std::int64_t contacts; // touching pairs
-  double max_overlap;    // d
+  double ke;              // mean KE per grain, mgd
+  std::int64_t contacts;  // touching pairs
+  double max_overlap;     // d
+  double energy_residual; // relative residual of the energy balance
 };
 
 // One contact of the current state (from the last force evaluation).
 struct Contact {
-  std::uint32_t i, j;    // i < j; j ≥ N: bed sphere j − N
+  std::uint32_t i, j;  // i < j; j ≥ N: bed sphere j − N
   double overlap;
-  Vec3 normal;           // n_ij
-  double fn;             // signed, damping included
-  Vec3 ft;               // on i
-  Vec3 xi;               // Δs_t (zero when frictionless)
+  Vec3 normal;  // n_ij
+  double fn;    // signed, damping included
+  Vec3 ft;      // on i
+  Vec3 xi;      // Δs_t (zero when frictionless)
+};
+
+// What velocity Verlet carries between steps besides the State.
+struct Carry {
+  std::vector<Vec3> force, torque, pos_at_build;
+};
+
+struct StepTiming {
+  double neighbor = 0, forces = 0, integration = 0;  // wall seconds since construction
+  std::int64_t steps = 0;
+};
+
+struct Energies {
+  double kinetic = 0;       // total, mgd
+  double elastic = 0;       // stored in contacts
+  double potential = 0;     // m g Σ z
+  double dissipated = 0;    // EnergyLedger::total()
 };
 
 // Type-erased simulation: the law and the friction variant are chosen once, in make_simulation().
@@ -63,13 +92,16 @@ class Simulation {
   virtual void step() = 0;
   virtual State& state() = 0;
   virtual const State& state() const = 0;
-  virtual double kinetic_energy() const = 0;  // mean per grain, from the last step
+  virtual double kinetic_energy() const = 0;  // mean per grain (trans. + rot.), after the last step
+  virtual Energies energies() const = 0;
   virtual std::int64_t contact_count() const = 0;
   virtual double max_overlap() const = 0;
   virtual std::uint32_t max_overlap_grain() const = 0;
-  virtual double bed_force_z() const = 0;     // total downward force of the grains on the bed, mg
+  virtual double bed_force_z() const = 0;  // total downward force of the grains on the bed, mg
   virtual std::vector<Contact> contacts() const = 0;
   virtual const NeighborList& neighbors() const = 0;
+  virtual StepTiming timing() const = 0;
+  virtual Carry carry() const = 0;
   virtual double dt() const = 0;
   virtual bool frictional() const = 0;
   // Rebuild the neighbour list now (re-keys the contact history; forces are left as they were).
@@ -83,19 +115,52 @@ struct SimOptions {
   double gravity = 1.0;        // g in units of g: 0 isolates binary collisions in tests
   bool force_general = false;  // run the general (frictional) path even at μ = 0
 };
-std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options = {});
+// `carry` (from a checkpoint) restores the forces and list reference positions instead of evaluating
+// forces afresh; positions are then not re-wrapped.
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options = {},
+                                            const Carry* carry = nullptr);
 
-// Runs until KE per grain < ke_stop (once armed) or `max_steps` steps; samples observables every
-// `observe_every` steps and calls `frame(step)` every `frame_every` steps (when > 0) and `progress` about
-// every 10 s of wall time. Throws GuardError on NaN/Inf or an overlap above scene.max_overlap.
-struct RunResult {
-  std::string stop_reason;  // "ke_stop" or "max_steps"
-  std::int64_t steps = 0;   // steps taken in this call
-  double wall_seconds = 0;
-  std::vector<Observation> observations;
+// A frame of the trajectory (x, y wrapped into the cell).
+struct Frame {
+  std::int64_t step;
+  double time;
+  std::vector<Vec3> pos, vel, omega;
 };
-RunResult run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps,
-                      const std::function<void(const Simulation&)>& on_frame,
-                      const std::function<void(const std::string&)>& progress);
+Frame snapshot(const State& s);
+
+// Everything run_to_rest accumulates; part of a checkpoint.
+struct RunRecord {
+  std::int64_t first_step = 0;  // step at which this run started (0, or that of a --from state)
+  std::vector<Observation> observations;
+  std::vector<Frame> frames;
+  double wall_seconds = 0;      // accumulated over resumes
+  double energy0 = 0;           // E_kin + E_el at first_step (energy balance reference)
+  double potential0 = 0;        // m g Σ z at first_step
+  double ke_peak = 0;           // largest KE per grain seen
+  bool settling_began = false;  // KE fell below 10³ ke_stop after peaking above 10⁵ ke_stop (KE-growth guard)
+  double z_limit = 0;           // escape guard: z_max(0) + 100 d + 10 max_i KE_i(0)/(m g)
+  std::string stop_reason;      // "ke_stop", "max_steps", or "" while running
+};
+
+struct RunHooks {
+  std::function<void(const std::string&)> progress;                        // ~every 10 s
+  std::function<bool()> checkpoint_due;                                    // polled every 1024 steps
+  std::function<void(const Simulation&, const RunRecord&)> checkpoint;     // write one
+  const volatile std::sig_atomic_t* stop_flag = nullptr;                   // set by SIGTERM/SIGINT
+};
+
+// Starts a record for a run beginning at the simulation's current state.
+RunRecord begin_run(const Simulation& sim);
+
+// Runs until KE per grain < ke_stop (once armed: after it first exceeded 10 ke_stop, or at once for a --from
+// state) or until step − first_step = max_steps. Samples observables every observe_every steps, frames every
+// frame_every steps (and first/last). Returns true when finished, false when stopped by *stop_flag (the
+// caller then checkpoints). Guards (GuardError): NaN/Inf; overlap > max_overlap; a grain below the bed
+// (z < −d) or far above the pile (z > record.z_limit); KE growing above 10⁶ ke_stop after settling began.
+bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& record,
+                 const RunHooks& hooks);
+
+// Relative residual of the energy balance for the record's reference.
+double energy_residual(const Simulation& sim, const RunRecord& record);
 
 }  // namespace dem

@@ -22,8 +22,8 @@ struct NeighborList {
   std::vector<Vec3> pos_at_build;
   std::int64_t builds = 0;
 
-  // Wraps x, y of the grains into [0, L) and builds the list.
-  void build(State& s, double skin);
+  // Builds the list; with `wrap`, first wraps x, y of the grains into [0, L).
+  void build(State& s, double skin, bool wrap = true);
   // True when some grain moved more than skin/2 since the last build.
   bool needs_rebuild(const State& s, double skin) const;
   std::size_t size() const { return j.size(); }

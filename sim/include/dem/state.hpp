@@ -36,6 +36,14 @@ struct ContactHistory {
   }
 };
 
+// Energy dissipated since the start of the run (mgd), integrated every step (see integrator.hpp).
+struct EnergyLedger {
+  double normal_dashpot = 0;      // Σ f m_eff γ_n v_n² δt
+  double tangential_dashpot = 0;  // tangential work not stored in the spring, while sticking
+  double coulomb = 0;             // the same while sliding (|F_t| capped at μ|F_n|)
+  double total() const { return normal_dashpot + tangential_dashpot + coulomb; }
+};
+
 struct State {
   std::int64_t n = 0;                 // grains
   Box box;
@@ -45,7 +53,8 @@ struct State {
   std::int64_t step = 0;
   double time = 0;
   ContactHistory history;             // empty in the frictionless variant
-  bool ke_armed = false;              // the ke_stop criterion is active (see Simulation)
+  bool ke_armed = false;              // the ke_stop criterion is active (see run_to_rest)
+  EnergyLedger dissipated;
 };
 
 }  // namespace dem

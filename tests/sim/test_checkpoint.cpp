@@ -1,0 +1,106 @@
+// Exact checkpoint/restart: runs killed (SIGKILL) or terminated (SIGTERM) at random moments and resumed end
+// with datasets byte-identical to an uninterrupted run, at 1 and 2 threads.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "h5compare.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int sh(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const char* kScene = R"([packing]
+n = 400
+cell = [6, 6]
+seed = 5
+phi_initial = 0.2
+[contact]
+mu = 0.5
+restitution = 0.7
+[run]
+max_steps = 300000
+ke_stop = 1e-12
+frame_every = 100000
+observe_every = 500
+)";
+
+class Checkpoint : public ::testing::TestWithParam<int> {};
+
+TEST_P(Checkpoint, KilledAtRandomMomentsAndResumedIsByteIdentical) {
+  const int threads = GetParam();
+  const fs::path dir = fs::temp_directory_path() / ("silbert_ckpt_" + std::to_string(threads) + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.toml") << kScene;
+  const std::string settle = dem::test::bin_dir() + "/settle " + (dir / "s.toml").string() + " --threads " +
+                             std::to_string(threads);
+  const std::string quiet = " 2>> " + (dir / "log.txt").string();
+  ASSERT_EQ(sh(settle + " -o " + (dir / "ref.h5").string() + quiet), 0);
+
+  const std::string resumable = settle + " -o " + (dir / "out.h5").string() + " --checkpoint " +
+                                (dir / "ck.h5").string() + " --checkpoint-every 0.2 --resume";
+  std::mt19937 gen(1234u + static_cast<unsigned>(threads));
+  std::uniform_real_distribution<double> delay(0.4, 1.6);
+  int kills = 0;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.2f", delay(gen));
+    const int rc = sh("timeout -s KILL " + std::string(t) + " " + resumable + quiet);
+    if (rc == 0) break;  // finished before the kill
+    ASSERT_EQ(rc, 137) << "expected SIGKILL";
+    ++kills;
+    EXPECT_FALSE(fs::exists(dir / "out.h5")) << "a killed run must leave no output";
+  }
+  // One SIGTERM: the run writes a checkpoint and exits with code 5.
+  if (!fs::exists(dir / "out.h5")) {
+    const int rc = sh("timeout --preserve-status -s TERM 0.8 " + resumable + quiet);
+    if (rc != 0) {
+      EXPECT_EQ(rc, 5) << "SIGTERM must checkpoint and exit with code 5";
+      EXPECT_TRUE(fs::exists(dir / "ck.h5"));
+    }
+  }
+  ASSERT_EQ(sh(resumable + quiet), 0);
+  EXPECT_GE(kills, 3) << "the run was too short to be killed three times";
+  EXPECT_FALSE(fs::exists(dir / "ck.h5")) << "a finished run removes its checkpoint";
+  const auto ref = dem::test::dataset_bytes((dir / "ref.h5").string());
+  const auto out = dem::test::dataset_bytes((dir / "out.h5").string());
+  ASSERT_GT(ref.size(), 10u);
+  EXPECT_EQ(ref, out);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "temporary file left: " << e.path();
+  // A finished output makes another --resume a no-op.
+  EXPECT_EQ(sh(resumable + quiet), 0);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, Checkpoint, ::testing::Values(1, 2));
+
+TEST(CheckpointInput, CorruptedCheckpointIsRefused) {
+  const fs::path dir = fs::temp_directory_path() / ("silbert_ckbad_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.toml") << kScene;
+  std::ofstream(dir / "ck.h5") << "not an hdf5 file";
+  const int rc = sh(dem::test::bin_dir() + "/settle " + (dir / "s.toml").string() + " -o " + (dir / "o.h5").string() +
+                    " --checkpoint " + (dir / "ck.h5").string() + " --resume 2> " + (dir / "err.txt").string());
+  EXPECT_EQ(rc, 2);
+  std::ifstream in(dir / "err.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("checkpoint"), std::string::npos) << ss.str();
+  EXPECT_FALSE(fs::exists(dir / "o.h5"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
