@@ -1,0 +1,133 @@
+// fit rdf|stiffness|phi-initial MEASURE.json... -o OUT.json: see analysis/README.md.
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "analysis/fit.hpp"
+#include "analysis/util.hpp"
+
+using namespace silbert::analysis;
+using nlohmann::json;
+
+namespace {
+
+json load_measure(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open");
+  json j;
+  try {
+    in >> j;
+  } catch (const std::exception&) {
+    throw InputError(path + ": not valid JSON");
+  }
+  if (!j.is_object() || j.value("schema", "") != "silbert-measure/1")
+    throw InputError(path + ": not a measure output (schema is not silbert-measure/1)");
+  return j;
+}
+
+double number_at(const json& j, const std::vector<std::string>& keys, const std::string& path) {
+  const json* p = &j;
+  std::string name;
+  for (const auto& k : keys) {
+    name += (name.empty() ? "" : ".") + k;
+    if (!p->is_object() || !p->contains(k)) throw InputError(path + ": missing key " + name);
+    p = &(*p)[k];
+  }
+  if (!p->is_number()) throw InputError(path + ": key " + name + " is not a number (null?)");
+  return p->get<double>();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Fits of the paper's Eqs. 6, 7 and 9 to measure outputs (GSL trust-region Levenberg-Marquardt)"};
+  app.require_subcommand(1);
+  std::string output;
+  FitOptions opt;
+  auto common = [&](CLI::App* s) {
+    s->add_option("-o,--output", output, "output JSON (default: standard output)");
+    s->add_flag("--unit-weights", opt.unit_weights, "ignore error bars; errors scaled by sqrt(chi2/dof)");
+    s->add_flag("--scale-errors", opt.scale_errors, "scale parameter errors by sqrt(chi2/dof)");
+    s->add_option("--max-iter", opt.max_iter, "iteration limit")->capture_default_str();
+  };
+  std::string rdf_in;
+  std::vector<double> window{1e-4, 1e-2};
+  auto* rdf = app.add_subcommand("rdf", "Eq. 6: g = prefactor ((r-d)/d)^-alpha on gr_log of one measure output");
+  rdf->add_option("input", rdf_in, "measure JSON")->required();
+  rdf->add_option("--window", window, "fit range of (r-d)/d: LO HI")->expected(2)->capture_default_str();
+  common(rdf);
+  std::vector<std::string> st_in;
+  double fix_exp = -1;
+  auto* st = app.add_subcommand("stiffness", "Eq. 7: z = z_inf + a kn^-alpha_n over several measure outputs");
+  st->add_option("inputs", st_in, "measure JSONs (x = params.kn, y = z +- z_err)")->required();
+  st->add_option("--fix-exponent", fix_exp, "hold alpha_n at this value (e.g. 0.5 or 0.25)");
+  common(st);
+  std::vector<std::string> pi_in;
+  auto* ph = app.add_subcommand("phi-initial", "Eq. 9: phi_f = A + B exp(-C phi_i) over several measure outputs");
+  ph->add_option("inputs", pi_in, "measure JSONs (x = params.phi_initial, y = phi +- phi_err)")->required();
+  common(ph);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "fit: " << e.what() << "\n";
+    return exit_bad_input;
+  }
+  try {
+    json inputs = json::array();
+    json range;
+    FitResult r;
+    if (*rdf) {
+      const json m = load_measure(rdf_in);
+      inputs.push_back({{"file", rdf_in}, {"sha256", sha256_file(rdf_in)}});
+      if (!m.contains("gr_log") || !m["gr_log"].is_object()) throw InputError(rdf_in + ": missing gr_log");
+      FitData d;
+      const auto& g = m["gr_log"];
+      for (std::size_t k = 0; k < g.at("x").size(); ++k) {
+        if (!g["g"][k].is_number() || !g["g_err"][k].is_number()) continue;
+        d.x.push_back(g["x"][k].get<double>());
+        d.y.push_back(g["g"][k].get<double>());
+        d.sigma.push_back(g["g_err"][k].get<double>());
+      }
+      r = fit_rdf(d, window[0], window[1], opt);
+      range = {{"variable", "(r-d)/d"}, {"min", window[0]}, {"max", window[1]}, {"n_points", r.dof + 2}};
+    } else {
+      const bool stiff = static_cast<bool>(*st);
+      const auto& files = stiff ? st_in : pi_in;
+      FitData d;
+      for (const auto& f : files) {
+        const json m = load_measure(f);
+        inputs.push_back({{"file", f}, {"sha256", sha256_file(f)}});
+        d.x.push_back(number_at(m, {"params", stiff ? "kn" : "phi_initial"}, f));
+        d.y.push_back(number_at(m, {stiff ? "z" : "phi"}, f));
+        const auto& e = m.value(stiff ? "z_err" : "phi_err", json());
+        d.sigma.push_back(e.is_number() ? e.get<double>() : 0.0);
+      }
+      if (stiff) {
+        r = fit_stiffness(d, fix_exp > 0 ? std::optional<double>(fix_exp) : std::nullopt, opt);
+      } else {
+        r = fit_phi_initial(d, opt);
+      }
+      const auto [lo, hi] = std::minmax_element(d.x.begin(), d.x.end());
+      range = {{"variable", stiff ? "kn" : "phi_initial"}, {"min", *lo}, {"max", *hi}, {"n_points", d.x.size()}};
+    }
+    const std::string text = fit_to_json(r, range, inputs).dump(1) + "\n";
+    if (output.empty()) std::cout << text;
+    else write_file_atomic(output, text);
+  } catch (const InputError& e) {
+    std::cerr << "fit: " << e.what() << "\n";
+    return exit_bad_input;
+  } catch (const FitError& e) {
+    std::cerr << "fit: " << e.what() << "\n";
+    return exit_fit_failed;
+  } catch (const OutputError& e) {
+    std::cerr << "fit: " << e.what() << "\n";
+    return exit_io_error;
+  } catch (const std::exception& e) {
+    std::cerr << "fit: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

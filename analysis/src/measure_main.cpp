@@ -1,0 +1,65 @@
+// measure RUN.h5 [more.h5 ...] [-o OUT.json] [options]: see analysis/README.md.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "analysis/measure.hpp"
+#include "analysis/util.hpp"
+
+using namespace silbert::analysis;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Measure z, phi, P(z), g(r), zeta of settled packings (H5MD files of one parameter point)"};
+  std::vector<std::string> inputs;
+  std::string output;
+  std::string contacts = "pairs";
+  int rattler_min = -1;
+  double ftfn_max = -1;
+  MeasureOptions opt;
+  app.add_option("inputs", inputs, "simulator output files (several: runs of one parameter point, pooled)")
+      ->required();
+  app.add_option("-o,--output", output, "output JSON (default: standard output)");
+  app.add_option("--bottom-margin", opt.bottom_margin, "bulk starts this far above the top of the bed, d")
+      ->capture_default_str();
+  app.add_option("--top-margin", opt.top_margin, "bulk ends this far below the free surface, d")->capture_default_str();
+  app.add_option("--profile-bin", opt.profile_bin, "phi(height) bin width, d")->capture_default_str();
+  app.add_option("--blocks", opt.blocks, "horizontal sub-slabs per run for error bars")->capture_default_str();
+  app.add_option("--contacts", contacts, "contact list: 'pairs' (/contacts/pairs) or 'positions' (recomputed)")
+      ->check(CLI::IsMember({"pairs", "positions"}))
+      ->capture_default_str();
+  app.add_option("--rattler-min-contacts", rattler_min,
+                 "rattler threshold (default 4 for mu = 0, 2 for mu > 0)");
+  app.add_option("--gr-dr", opt.gr_dr, "linear g(r) bin width, d")->capture_default_str();
+  app.add_option("--gr-rmax", opt.gr_rmax, "linear g(r) upper end, d")->capture_default_str();
+  app.add_option("--gr-log-per-decade", opt.gr_log_per_decade, "log g(r) bins per decade")->capture_default_str();
+  app.add_option("--gr-log-min", opt.gr_log_min, "log g(r) lower end of (r-d)/d")->capture_default_str();
+  app.add_option("--zeta-bins", opt.zeta_bins, "bins of the zeta histogram on [0,1]")->capture_default_str();
+  app.add_option("--ftfn-bins", opt.ftfn_bins, "bins of the F_t/F_n histogram")->capture_default_str();
+  app.add_option("--ftfn-max", ftfn_max, "upper end of the F_t/F_n histogram (default min(mu, 1))");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "measure: " << e.what() << "\n";
+    return exit_bad_input;
+  }
+  opt.contacts = contacts == "pairs" ? ContactSource::Pairs : ContactSource::Positions;
+  if (rattler_min >= 0) opt.rattler_min_contacts = rattler_min;
+  if (ftfn_max > 0) opt.ftfn_max = ftfn_max;
+  try {
+    const auto j = measure_files(inputs, opt);
+    const std::string text = j.dump(1) + "\n";
+    if (output.empty()) std::cout << text;
+    else write_file_atomic(output, text);
+  } catch (const InputError& e) {
+    std::cerr << "measure: " << e.what() << "\n";
+    return exit_bad_input;
+  } catch (const OutputError& e) {
+    std::cerr << "measure: " << e.what() << "\n";
+    return exit_io_error;
+  } catch (const std::exception& e) {
+    std::cerr << "measure: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

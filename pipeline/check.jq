@@ -1,0 +1,225 @@
+# check.jq -- compares a profile's measurements and fits with paper_targets/targets.json.
+# Input: null. Arguments: --slurpfile T0 targets.json --slurpfile B0 bundle.json (made by check.sh) --arg P profile.
+# Output: an array of {id, quantity, source, published, measured, err, tolerance, verdict, detail, runs}.
+# Verdicts: PASS, FAIL, MISSING (a run, measurement or fit is absent or failed), INFO (reported, not tested).
+
+$T0[0] as $T | $B0[0] as $B |
+
+def num: if type == "number" then . elif type == "string" then (tonumber? // null) else null end;
+def sq: . * .;
+def fmt($d): if type != "number" then tostring
+  else (pow(10; $d)) as $p | ((. * $p) | round) / $p | tostring end;
+def sig3: if type != "number" then tostring
+  elif . == 0 then "0"
+  else (((fabs | log10) | floor) as $e | (2 - $e) as $d | if $d > 0 then fmt($d) else fmt(0) end) end;
+
+def pts($s): [$B.points[] | select(.series == $s)] | sort_by(.x);
+def pt($s; $x): first($B.points[] | select(.series == $s and (.x - ($x|num) | fabs) < 1e-12)) // null;
+def fitof($s; $k; $o): first($B.fits[] | select(.series == $s and .kind == $k and .opts == $o)) // null;
+def runs_of(pts): [pts[]? | .runs[]?] | unique_by(.sha);
+
+def missing($why; $runs): {verdict: "MISSING", detail: $why, runs: $runs};
+
+# moments of a P(z) histogram with linearly propagated errors
+def moments: .z as $z | .p as $p | (.p_err // [range(0; $p|length) | 0]) as $e
+  | ([$p[]] | add) as $n
+  | ([range(0; $z|length) | $z[.] * $p[.]] | add / $n) as $m
+  | ([range(0; $z|length) | (($z[.] - $m) | sq) * $p[.]] | add / $n) as $v
+  | {mean: $m,
+     mean_err: (([range(0; $z|length) | ((($z[.] - $m) | sq) * ($e[.] | sq))] | add | sqrt) / $n),
+     width: ($v | sqrt),
+     width_err: ((([range(0; $z|length) | (((($z[.] - $m) | sq) - $v) | sq) * ($e[.] | sq)] | add | sqrt) / $n) / (2 * ($v | sqrt) + 1e-300))};
+
+# g(r) near a peak: the largest bin within dr of r0, with a Poisson error from the pair count of the bin
+def gpeak($m; $r0; $dr):
+  ($m.gr_linear) as $g | ($g.r | length) as $nb
+  | (if $nb > 1 then ($g.r[1] - $g.r[0]) else 0.01 end) as $w
+  | ($m.phi / (3.141592653589793 / 6)) as $rho
+  | [range(0; $nb) | select(($g.r[.] - $r0 | fabs) <= $dr) | {r: $g.r[.], g: $g.g[.]}] | max_by(.g)
+  | . + {err: (if .g > 0 then .g / ((($m.n_bulk * $rho * 4 * 3.141592653589793 * .r * .r * $w * .g)) | sqrt) else 0 end)};
+def gmin($m; $a; $b):
+  ($m.gr_linear) as $g | ($g.r | length) as $nb
+  | (if $nb > 1 then ($g.r[1] - $g.r[0]) else 0.01 end) as $w
+  | ($m.phi / (3.141592653589793 / 6)) as $rho
+  | [range(0; $nb) | select($g.r[.] > $a and $g.r[.] < $b) | {r: $g.r[.], g: $g.g[.]}] | min_by(.g)
+  | . + {err: (if .g > 0 then .g / ((($m.n_bulk * $rho * 4 * 3.141592653589793 * .r * .r * $w * .g)) | sqrt) else 0 end)};
+
+# steps along a series: the largest rise (in sigma) between neighbours
+def worst_rise($vals; $errs):
+  [range(0; ($vals|length) - 1) | (($vals[. + 1] - $vals[.]) / ((($errs[.] | sq) + ($errs[. + 1] | sq)) | sqrt | if . > 0 then . else 1e-300 end))]
+  | max // null;
+
+def cdf_at($x; $p): ([$p.x, $p.p] | transpose) as $xp | ([$xp[] | .[1]] | add) as $n
+  | [ $xp[] | select(.[0] <= $x) | .[1]] | (add // 0) / $n;
+
+def evaluate($t):
+  ($t.test) as $s | ($t.tolerance[$P] // null) as $tol
+  | ($tol | if type == "object" then .nsigma else null end) as $k
+  | if $s.type == "info" then {verdict: "INFO", detail: $s.reason, runs: []}
+  elif $tol == null then {verdict: "INFO", detail: "no tolerance for profile \($P)", runs: []}
+  elif $s.type == "value" then
+    (if ($s.from // "point") == "point" then pt($s.series; $s.x) else null end) as $p
+    | (if $s.from == "rdf" then pt($s.series; $s.x)
+       elif $s.from == "fit" then fitof($s.series; $s.kind; $s.opts) else $p end) as $src
+    | (if $s.from == "fit" then runs_of(pts($s.series)) else runs_of([$src // empty]) end) as $runs
+    | if $src == null then missing("series \($s.series) x=\($s.x // "-") not in the \($P) plan"; $runs)
+      elif ($s.from // "point") == "point" and $src.measure == null then missing("no measurement yet"; $runs)
+      elif $s.from == "rdf" and ($src.rdf == null or $src.rdf.error != null) then
+        missing("rdf fit " + (if $src.rdf == null then "not made" else "failed: " + ($src.rdf.error | tostring | gsub("\\s+$"; "") | gsub("\n"; " ") | .[0:160]) end); $runs)
+      elif $s.from == "fit" and ($src.fit == null or $src.fit.error != null) then
+        missing("fit " + (if $src.fit == null then "not made" else "failed: " + ($src.fit.error | tostring | gsub("\\s+$"; "") | gsub("\n"; " ") | .[0:160]) end); $runs)
+      else
+        (if $s.from == "rdf" then [$src.rdf.parameters[$s.param], $src.rdf.errors[$s.param]]
+         elif $s.from == "fit" then [$src.fit.parameters[$s.param], $src.fit.errors[$s.param]]
+         else [$src.measure[$s.field], $src.measure[$s.err]] end) as [$m, $e]
+        | ($t.tolerance_reference // $t.published) as $ref
+        | if ($m|num) == null then missing("\($s.param // $s.field) absent"; $runs)
+          else (($m - $ref) | fabs) as $d
+          | (if $k != null then $k * ($e // 0) else $tol end) as $bar
+          | {measured: $m, err: $e, deviation: $d, bar: $bar,
+             verdict: (if $d <= $bar then "PASS" else "FAIL" end),
+             detail: ("|measured - \($ref)| = \($d | sig3)" + (if $k != null then " vs \($k) sigma = \($bar | sig3)" else "" end)
+               + (if $s.from == "fit" then ", chi2/dof \($src.fit.chi2_dof | sig3)" else "" end)),
+             runs: $runs}
+          end
+      end
+  elif $s.type == "eq9" then
+    fitof($s.series; "phi-initial"; "") as $f | runs_of(pts($s.series)) as $runs
+    | if $f == null or $f.fit == null then missing("Eq. 9 fit not made"; $runs)
+      elif $f.fit.error != null then missing("Eq. 9 fit failed: " + ($f.fit.error | tostring | gsub("\\s+$"; "") | gsub("\n"; " ") | .[0:160]); $runs)
+      else ($f.fit.parameters) as $q | ($f.fit.errors) as $qe | $s.at as $x
+        | ($q.A + $q.B * ((-$q.C * $x) | exp)) as $m
+        | [1, ((-$q.C * $x) | exp), (-$q.B * $x * ((-$q.C * $x) | exp))] as $g
+        | (if ($f.fit.covariance | type) == "array" then
+             [range(0;3) as $i | range(0;3) as $j | $g[$i] * $g[$j] * $f.fit.covariance[$i][$j]] | add | sqrt
+           else [($g[0] * $qe.A | sq), ($g[1] * $qe.B | sq), ($g[2] * $qe.C | sq)] | add | sqrt end) as $e
+        | (0.5778 + 0.0567 * ((-4.3 * $x) | exp)) as $pub
+        | (($m - $pub) | fabs) as $d
+        | {measured: $m, err: $e, deviation: $d, bar: $tol, verdict: (if $d <= $tol then "PASS" else "FAIL" end),
+           detail: "fit A = \($q.A | sig3), B = \($q.B | sig3), C = \($q.C | sig3); |fit - paper| at phi_i = \($x) is \($d | sig3)",
+           runs: $runs}
+      end
+  elif $s.type == "greater" then
+    fitof($s.series; $s.kind; $s.opts) as $f | runs_of(pts($s.series)) as $runs
+    | if $f == null or $f.fit == null then missing("fit not made"; $runs)
+      elif $f.fit.error != null then missing("fit failed: " + ($f.fit.error | tostring | gsub("\\s+$"; "") | gsub("\n"; " ") | .[0:160]); $runs)
+      else $f.fit.parameters[$s.param] as $m | ($f.fit.errors[$s.param] // 0) as $e
+        | {measured: $m, err: $e, verdict: (if $m - $k * $e > $s.bound then "PASS" else "FAIL" end),
+           detail: "\($s.param) - \($k) sigma = \(($m - $k * $e) | sig3) vs bound \($s.bound)", runs: $runs}
+      end
+  elif $s.type == "eq8" then
+    pt($s.rdf_series; $s.rdf_x) as $p | fitof($s.fit_series; "stiffness"; "") as $f
+    | (runs_of([$p // empty]) + runs_of(pts($s.fit_series)) | unique_by(.sha)) as $runs
+    | if $p == null or $p.rdf == null or $p.rdf.error != null then missing("rdf fit missing or failed"; $runs)
+      elif $f == null or $f.fit == null or $f.fit.error != null then missing("stiffness fit missing or failed"; $runs)
+      else $p.rdf.parameters.alpha as $a | ($p.rdf.errors.alpha // 0) as $ae
+        | $f.fit.parameters.alpha_n as $an | ($f.fit.errors.alpha_n // 0) as $ane
+        | ((($an - (1 - $a)) | fabs)) as $d | ((($ae | sq) + ($ane | sq)) | sqrt) as $e
+        | {measured: $an, err: $ane, deviation: $d, bar: ($k * $e), verdict: (if $d <= $k * $e then "PASS" else "FAIL" end),
+           detail: "alpha_n = \($an | sig3) ± \($ane | sig3), 1 - alpha = \((1 - $a) | sig3) ± \($ae | sig3)", runs: $runs}
+      end
+  elif $s.type == "monotonic" or $s.type == "plateau" then
+    [pts($s.series)[] | select(.measure != null) | select($s.type == "monotonic" or .x >= $s.xmin)] as $ps
+    | runs_of($ps) as $runs
+    | if ($ps | length) < 2 then missing("fewer than 2 measured points"; $runs)
+      else [$ps[] | .measure[$s.field]] as $v | [$ps[] | .measure[$s.err] // 0] as $e
+        | if $s.type == "monotonic" then worst_rise($v; $e) as $w
+            | {measured: $w, verdict: (if $w <= $k then "PASS" else "FAIL" end),
+               detail: "\($s.field) at x = \([$ps[].x] | map(tostring) | join(", ")): \($v | map(sig3) | join(", ")); largest rise between neighbours \($w | sig3) sigma",
+               runs: $runs}
+          else [range(0; $v|length) as $i | range($i + 1; $v|length) as $j
+                 | (($v[$i] - $v[$j]) | fabs) / (((($e[$i] | sq) + ($e[$j] | sq)) | sqrt) + 1e-300)] | max as $w
+            | {measured: $w, verdict: (if $w <= $k then "PASS" else "FAIL" end),
+               detail: "\($s.field) for x >= \($s.xmin): \($v | map(sig3) | join(", ")); largest pairwise difference \($w | sig3) sigma",
+               runs: $runs}
+          end
+      end
+  elif $s.type == "pz_shift" then
+    [pts($s.series)[] | select(.measure != null)] as $ps | runs_of($ps) as $runs
+    | if ($ps | length) < 2 then missing("fewer than 2 measured points"; $runs)
+      else [$ps[] | .measure.pz | moments] as $mo
+        | worst_rise([$mo[].mean]; [$mo[].mean_err]) as $w
+        | ($mo[0]) as $a | ($mo[-1]) as $b
+        | (($a.mean - $b.mean) | fabs) as $dm | (($a.width - $b.width) | fabs) as $dw
+        | (((($a.mean_err|sq) + ($b.mean_err|sq) + ($a.width_err|sq) + ($b.width_err|sq)) | sqrt)) as $e
+        | {measured: ($dm - $dw), err: $e,
+           verdict: (if $w <= $k and ($dm - $dw) >= -$k * $e then "PASS" else "FAIL" end),
+           detail: "mean z_i: \([$mo[].mean] | map(sig3) | join(", ")) (largest rise \($w | sig3) sigma); width: \([$mo[].width] | map(sig3) | join(", ")); |shift| - |width change| = \(($dm - $dw) | sig3) ± \($e | sig3)",
+           runs: $runs}
+      end
+  elif $s.type == "pz_tail_fall" then
+    [pts($s.series)[] | select(.measure != null)] as $ps | runs_of($ps) as $runs
+    | if ($ps | length) < 2 then missing("fewer than 2 measured points"; $runs)
+      else [$ps[] | .measure.pz as $h | [range(0; $h.z|length) | select($h.z[.] >= $s.zmin)] as $ix
+             | {v: ([$ix[] | $h.p[.]] | add // 0), e: ([$ix[] | ($h.p_err[.] // 0) | sq] | add // 0 | sqrt)}] as $q
+        | worst_rise([$q[].v]; [$q[].e]) as $w
+        | {measured: $w, verdict: (if $w <= $k then "PASS" else "FAIL" end),
+           detail: "P(z_i >= \($s.zmin)) at x = \([$ps[].x] | map(tostring) | join(", ")): \([$q[].v] | map(sig3) | join(", ")); largest rise \($w | sig3) sigma",
+           runs: $runs}
+      end
+  elif $s.type == "pz_low_appear" then
+    pt($s.series; $s.x0) as $a | pt($s.series; $s.x1) as $b | runs_of([$a // empty, $b // empty]) as $runs
+    | if $a == null or $b == null or $a.measure == null or $b.measure == null then missing("points x = \($s.x0), \($s.x1) not both measured"; $runs)
+      else def at($h): [range(0; $h.z|length) | select($h.z[.] == $s.zval) | {v: $h.p[.], e: ($h.p_err[.] // 0)}] | first // {v: 0, e: 0};
+        ($a.measure.pz | at(.)) as $pa | ($b.measure.pz | at(.)) as $pb
+        | ($pb.v - $pa.v) as $d | ((($pa.e|sq) + ($pb.e|sq)) | sqrt) as $e
+        | {measured: $d, err: $e, verdict: (if $d > $k * $e and $pb.v > 0 then "PASS" else "FAIL" end),
+           detail: "P(z_i = \($s.zval)): \($pa.v | sig3) at x = \($s.x0), \($pb.v | sig3) at x = \($s.x1)", runs: $runs}
+      end
+  elif $s.type == "zeta_below" then
+    [pts($s.series)[] | select(.measure != null and .x > 0)] as $ps | runs_of($ps) as $runs
+    | if ($ps | length) < 1 then missing("no measured point with mu > 0"; $runs)
+      else [$ps[] | .measure.zeta_fraction_ge_099] as $f
+        | if any($f[]; . == null) then missing("zeta_fraction_ge_099 absent"; $runs)
+          else ($f | max) as $w
+          | {measured: $w, verdict: (if $w <= $s.max_fraction then "PASS" else "FAIL" end),
+             detail: "fraction of contacts with zeta >= 0.99 at mu = \([$ps[].x] | map(tostring) | join(", ")): \($f | map(sig3) | join(", ")) (bar \($s.max_fraction))",
+             runs: $runs}
+          end
+      end
+  elif $s.type == "ftfn_collapse" then
+    [pts($s.series)[] | select(.measure != null and .x >= $s.xmin and .measure.ft_over_fn != null)] as $ps | runs_of($ps) as $runs
+    | if ($ps | length) < 2 then missing("fewer than 2 measured points with mu >= \($s.xmin)"; $runs)
+      else [range(0; $ps|length) as $i | range($i + 1; $ps|length) as $j
+             | ($ps[$i].measure) as $a | ($ps[$j].measure) as $b
+             | ([$a.ft_over_fn.x[], $b.ft_over_fn.x[]] | unique) as $xs
+             | ([$xs[] | (cdf_at(.; $a.ft_over_fn) - cdf_at(.; $b.ft_over_fn)) | fabs] | max) as $D
+             | ($a.z * $a.n_bulk / 2) as $na | ($b.z * $b.n_bulk / 2) as $nb
+             | (1.36 * ((($na + $nb) / ($na * $nb)) | sqrt)) as $Dc
+             | {pair: "\($ps[$i].x)/\($ps[$j].x)", D: $D, Dc: $Dc, r: ($D / $Dc)}] as $pairs
+        | ($pairs | max_by(.r)) as $w
+        | {measured: $w.D, verdict: (if ($pairs | all(.D <= .Dc)) then "PASS" else "FAIL" end),
+           detail: "largest KS distance \($w.D | sig3) (mu = \($w.pair)) vs 5% critical \($w.Dc | sig3)", runs: $runs}
+      end
+  elif $s.type == "gr_split_peak" then
+    pt($s.series; $s.x) as $p | runs_of([$p // empty]) as $runs
+    | if $p == null or $p.measure == null then missing("no measurement"; $runs)
+      else gpeak($p.measure; $s.peaks[0]; $s.dr) as $a | gpeak($p.measure; $s.peaks[1]; $s.dr) as $b
+        | gmin($p.measure; $a.r; $b.r) as $c
+        | ((($a.r - $s.peaks[0]) | fabs) <= $s.dr and (($b.r - $s.peaks[1]) | fabs) <= $s.dr) as $pos
+        | ([$a.g, $b.g] | min) as $lo | ($c.g // $lo) as $dip
+        | (((($c.err // 0) | sq) + ((if $a.g < $b.g then $a.err else $b.err end) | sq)) | sqrt) as $e
+        | {measured: ($lo - $dip), err: $e, verdict: (if $pos and ($lo - $dip) > $k * $e then "PASS" else "FAIL" end),
+           detail: "peaks at r = \($a.r | sig3) (g = \($a.g | sig3)) and \($b.r | sig3) (g = \($b.g | sig3)), dip g = \($dip | sig3) at \($c.r // "-" | sig3)",
+           runs: $runs}
+      end
+  elif $s.type == "gr_peaks_weaken" then
+    [pts($s.series)[] | select(.measure != null)] as $ps | runs_of($ps) as $runs
+    | if ($ps | length) < 2 then missing("fewer than 2 measured points"; $runs)
+      else [$s.peaks[] as $r0 | [$ps[] | gpeak(.measure; $r0; $s.dr)]] as $pk
+        | ([$pk[] | worst_rise([.[].g]; [.[].err])] | max) as $w
+        | {measured: $w, verdict: (if $w <= $k then "PASS" else "FAIL" end),
+           detail: "g at the sqrt(3) peak: \([$pk[0][].g] | map(sig3) | join(", ")); at the 2 d peak: \([$pk[1][].g] | map(sig3) | join(", ")); largest rise \($w | sig3) sigma",
+           runs: $runs}
+      end
+  else {verdict: "INFO", detail: "unknown test type \($s.type)", runs: []}
+  end;
+
+[$T.targets[] as $t
+ | (try evaluate($t) catch {verdict: "MISSING", detail: ("check error: " + tostring), runs: []}) as $r
+ | {id: $t.id, quantity: $t.quantity, condition: $t.condition, source: $t.source, kind: $t.kind,
+    published: $t.published, published_err: ($t.published_err // null), anchor: ($t.anchor // false),
+    tolerance: ($t.tolerance[$P] // null)}
+   + $r
+   + {cpu_s: ([$r.runs[]? | .cpu // 0] | add // 0), n_runs: ($r.runs | length)}
+ | del(.runs)]

@@ -1,0 +1,11 @@
+#!/bin/sh
+# draw.sh NAME OUTDIR -- runs figures/NAME.gp twice (pngcairo, pdfcairo) on the tables in OUTDIR/data.
+set -eu
+name=$1 out=$2
+for t in png pdf; do
+  gnuplot -e "data='$out/data'; outfile='$out/$name.$t.tmp'; term='$t'" "figures/$name.gp" 2>"$out/$name.$t.log" || {
+    echo "[draw] $name.$t FAILED:" >&2; cat "$out/$name.$t.log" >&2; rm -f "$out/$name.$t.tmp"; exit 1; }
+  mv -f "$out/$name.$t.tmp" "$out/$name.$t"
+  grep -v -e 'bad data on line' -e 'Skipping data file with no valid points' -e '^ *$' "$out/$name.$t.log" | grep -q . || rm -f "$out/$name.$t.log"
+done
+echo "[draw] $out/$name.png $out/$name.pdf"

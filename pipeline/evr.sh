@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# evr.sh -- error against run time from the evr profile's measurements (make error-vs-runtime):
+# figures/out/error_vs_runtime.{dat,md,png,pdf}. The .md table is appended to paper_targets/REPORT.md by
+# pipeline/check.sh --report.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+cd "$ROOT"
+RUNS=${RUNS:-runs}
+PLAN=$RUNS/plan/evr
+OUT=figures/out
+mkdir -p "$OUT"
+dat=$OUT/error_vs_runtime.dat md=$OUT/error_vs_runtime.md
+echo "# series x N cell ke_stop cpu_s z z_err dz phi phi_err dphi mu   (published: mu=0 z=6.144 phi=0.640; mu=0.5 z=4.90 phi=0.610)" >"$dat"
+{
+  echo "## Error against run time (\`make error-vs-runtime\`, one seed per point)"
+  echo
+  echo "Published: μ = 0: z = 6.144, φ_f = 0.640; μ = 0.5: z = 4.90, φ_f = 0.610 (ε = 0.88, k_n = 2e5, φ_i = 0.13)."
+  echo "CPU s = settle wall_seconds × threads. Δ = |measured − published|."
+  echo
+  echo "| series | N | cell | ke_stop | CPU s | z ± err | Δz | φ_f ± err | Δφ_f |"
+  echo "|---|---|---|---|---|---|---|---|---|"
+} >"$md"
+while IFS=$'\t' read -r S x key _ shas ov; do
+  m=$RUNS/points/$key/measure.json
+  [ -s "$m" ] || continue
+  cpu=0
+  for s in ${shas//,/ }; do
+    [ -s "$RUNS/$s/run.json" ] && cpu=$(jq -r --argjson c "$cpu" '$c + .wall_seconds * .threads' "$RUNS/$s/run.json")
+  done
+  s1=${shas%%,*}
+  n=$(sed -n 's/^n *= *//p' "$RUNS/$s1/scene.toml" | head -1)
+  cell=$(sed -n 's/^cell *= *//p' "$RUNS/$s1/scene.toml" | head -1 | tr -d ' []' | sed 's/\.0//g; s/,/x/')
+  ke=$(sed -n 's/^ke_stop *= *//p' "$RUNS/$s1/scene.toml" | head -1)
+  jq -r --arg S "$S" --arg x "$x" --arg n "$n" --arg cell "$cell" --arg ke "$ke" --argjson cpu "$cpu" '
+    (if .params.mu == 0 then {z: 6.144, phi: 0.640} else {z: 4.90, phi: 0.610} end) as $p
+    | "\($S) \($x) \($n) \($cell) \($ke) \($cpu) \(.z) \(.z_err) \((.z - $p.z) | fabs) \(.phi) \(.phi_err) \((.phi - $p.phi) | fabs) \(.params.mu)"' "$m" >>"$dat"
+  jq -r --arg S "$S" --arg n "$n" --arg cell "$cell" --arg ke "$ke" --argjson cpu "$cpu" '
+    def r($d): (pow(10; $d)) as $q | ((. * $q) | round) / $q;
+    (if .params.mu == 0 then {z: 6.144, phi: 0.640} else {z: 4.90, phi: 0.610} end) as $p
+    | "| \($S) | \($n) | \($cell) | \($ke) | \($cpu | round) | \(.z | r(3)) ± \(.z_err | r(3)) | \((.z - $p.z) | fabs | r(3)) | \(.phi | r(4)) ± \(.phi_err | r(4)) | \((.phi - $p.phi) | fabs | r(4)) |"' "$m" >>"$md"
+done <"$PLAN/points.tsv"
+if ! grep -q '^evr' "$dat"; then echo "error-vs-runtime: no measured evr point yet" >&2; exit 1; fi
+for t in png pdf; do
+  gnuplot -e "datafile='$dat'; outfile='$OUT/error_vs_runtime.$t'; term='$t'" figures/error_vs_runtime.gp
+done
+echo "error-vs-runtime: $dat, $md, $OUT/error_vs_runtime.png"

@@ -1,0 +1,21 @@
+#!/bin/sh
+# fit_one.sh KIND OUT.json 'OPTIONS' INPUTS -- one `fit` (rdf: INPUTS is a measure.json; stiffness,
+# phi-initial: INPUTS is a file listing measure.json paths). A fit that fails (too few points, no convergence)
+# writes {"error": ...} instead, so the figures are still drawn and the checks report the failure honestly.
+set -eu
+kind=$1 out=$2 opts=$3 inputs=$4
+BIN=${BIN:-build/bin}
+case $kind in
+  rdf) files=$inputs; [ -n "$opts" ] && opts="--window $opts" ;;
+  *) files=$(cat "$inputs") ;;
+esac
+log=${out%.json}.log
+# shellcheck disable=SC2086
+if "$BIN/fit" "$kind" $files $opts -o "$out.tmp" >"$log" 2>&1; then
+  mv -f "$out.tmp" "$out"
+  echo "[fit] $kind $opts -> $out: $(jq -c '.parameters' "$out")"
+else
+  rm -f "$out.tmp"
+  jq -n --arg kind "$kind" --arg opts "$opts" --rawfile msg "$log" '{error: $msg, kind: $kind, options: $opts}' >"$out"
+  echo "[fit] $kind $opts FAILED (recorded in $out): $(tail -n 1 "$log")" >&2
+fi

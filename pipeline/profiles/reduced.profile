@@ -1,0 +1,28 @@
+# reduced profile (the default of `make figures`): every figure's physics at the smallest size that can meet
+# the replication tolerances of issue 5, in at most ~60 minutes on a 2-core machine with `make -j2 figures`.
+#
+# Size: N = 2000 in a 10 d x 10 d cell keeps the areal density low (20 grains per d^2, the paper has 50):
+# the pile is ~17 d high and the bulk region (4 d above the bed, 3 d below the surface) holds ~1150 grains.
+# Measured on this machine (1 thread, shared with other jobs): mu = 0 at k_n = 2e5 settles in 755k steps,
+# 65 s, z = 6.103 ± 0.031, phi = 0.638 ± 0.001; mu = 0.5 in 329k steps, 60 s, z = 4.965 ± 0.040,
+# phi = 0.612 ± 0.002 (seed 1). Costs relative to that point, from the N = 500 quick runs: k_n = 2e6 x4.4
+# (mu = 0) and x2.5-3 (mu > 0); k_n = 2e4 x0.3-0.5; phi_i = 0.05 x2.2, 0.02 ~x4.
+# Expected total ~4700 CPU s (~40 min on 2 cores). Caveat: the pile is 3x lower than the paper's, so the bulk
+# is less compressed and z at mu = 0 sits ~0.04 below 6.144 (see `make error-vs-runtime`, series evr_h).
+#
+# k_n range: the paper's 2e5..2e9 costs ~sqrt(k_n) in steps; the reduced sweeps use 2e4..2e6 (still
+# k_n d/mg >> 1, where Eq. 7 applies) with ke_stop = 1e-8 (2e5/k_n)^(3/4) above 2e5 (the paper lowers the
+# threshold for stiff grains). run.max_overlap is only the numerical guard: raised for soft grains and dilute
+# starts, whose impacts are hard; it does not change a run that does not trip it.
+# Seeds: 2 per point for the mu, frictionless k_n and phi_i sweeps; 1 for the four frictional k_n sweeps
+# (their k_n = 2e5 points reuse seed 1 of the mu sweeps).
+set packing.n=2000 packing.cell=[10,10]
+seeds 1 2
+sweep mu_e0.88        2,3,4,5,6,8  contact.mu  0 0.05 0.1 0.2 0.3 0.5 1 10  ; contact.restitution=0.88
+sweep mu_e0.26        2,3          contact.mu  0 0.1 0.3 0.5 1 10  ; contact.restitution=0.26
+sweep kn_mu0_e0.88    7a  contact.kn+run.ke_stop+run.max_overlap  2e4+1e-8+0.15 6e4+1e-8+0.1 2e5+1e-8+0.05 6e5+4.4e-9+0.05 2e6+1.8e-9+0.05  ; contact.mu=0 contact.restitution=0.88
+sweep kn_mu0.5_e0.88  7b  contact.kn+run.ke_stop+run.max_overlap  2e4+1e-8+0.15 6e4+1e-8+0.1 2e5+1e-8+0.05 6e5+4.4e-9+0.05 2e6+1.8e-9+0.05  ; contact.mu=0.5 contact.restitution=0.88 seeds=1
+sweep kn_mu0.5_e0.50  7b  contact.kn+run.ke_stop+run.max_overlap  2e4+1e-8+0.15 6e4+1e-8+0.1 2e5+1e-8+0.05 6e5+4.4e-9+0.05 2e6+1.8e-9+0.05  ; contact.mu=0.5 contact.restitution=0.50 seeds=1
+sweep kn_mu0.5_e0.26  7b  contact.kn+run.ke_stop+run.max_overlap  2e4+1e-8+0.15 6e4+1e-8+0.1 2e5+1e-8+0.05 6e5+4.4e-9+0.05 2e6+1.8e-9+0.05  ; contact.mu=0.5 contact.restitution=0.26 seeds=1
+sweep kn_mu10_e0.26   7b  contact.kn+run.ke_stop+run.max_overlap  2e4+1e-8+0.15 6e4+1e-8+0.1 2e5+1e-8+0.05 6e5+4.4e-9+0.05 2e6+1.8e-9+0.05  ; contact.mu=10 contact.restitution=0.26 seeds=1
+sweep phii_mu0.5_e0.88 9  packing.phi_initial+run.max_overlap  0.02+0.2 0.05+0.15 0.13+0.05 0.2+0.05 0.3+0.05  ; contact.mu=0.5 contact.restitution=0.88

@@ -1,0 +1,35 @@
+#!/bin/sh
+# run_one.sh runs/<sha> -- one settle run of the cache. settle writes OUT.h5.tmp.<pid> and renames it on
+# success, so an interrupted run leaves no out.h5 and the next `make` starts it again.
+# THREADS: OpenMP threads (default: 1 under `make -j`, else all cores). NICE: nice level (default 10).
+set -eu
+dir=$1
+BIN=${BIN:-build/bin}
+[ -f "$dir/out.h5" ] && exit 0
+if [ -z "${THREADS:-}" ]; then
+  case " ${MAKEFLAGS:-} " in
+    *" -j1 "*|*" -j 1 "*) THREADS=$(nproc) ;;
+    *" -j"*|*jobserver*) THREADS=1 ;;
+    *) THREADS=$(nproc) ;;
+  esac
+fi
+sha=$(basename "$dir")
+what=$(sed -n 's/^\(n\|cell\|seed\|phi_initial\|kn\|mu\|restitution\|ke_stop\) *= *\([^#]*\).*/\1=\2/p' "$dir/scene.toml" | tr -d ' ' | tr '\n' ' ')
+echo "[run] ${sha%"${sha#????????????}"} $what(threads $THREADS)"
+start=$(date +%s)
+rc=0
+nice -n "${NICE:-10}" "$BIN/settle" "$dir/scene.toml" -o "$dir/out.h5" --threads "$THREADS" >"$dir/log.tmp" 2>&1 || rc=$?
+if [ $rc -ne 0 ] || [ ! -f "$dir/out.h5" ]; then
+  mv -f "$dir/log.tmp" "$dir/log.failed"
+  echo "[run] ${sha%"${sha#????????????}"} FAILED (exit $rc); last lines of $dir/log.failed:" >&2
+  tail -n 5 "$dir/log.failed" >&2
+  exit 1
+fi
+mv -f "$dir/log.tmp" "$dir/log"; rm -f "$dir/log.failed"
+"$BIN/h5tool" info "$dir/out.h5" >"$dir/run.json.tmp" && mv -f "$dir/run.json.tmp" "$dir/run.json"
+"$BIN/h5tool" observables "$dir/out.h5" >"$dir/observables.dat.tmp" && mv -f "$dir/observables.dat.tmp" "$dir/observables.dat"
+got=$(jq -r '.scene_sha256 // empty' "$dir/run.json")
+if [ "$got" != "$sha" ]; then
+  echo "[run] WARNING: $dir/out.h5 records scene_sha256 '$got', not the directory's identity $sha" >&2
+fi
+echo "[run] ${sha%"${sha#????????????}"} done in $(( $(date +%s) - start )) s: $(jq -r '"\(.stop_reason), \(.steps) steps"' "$dir/run.json")"

@@ -1,0 +1,50 @@
+# Second stage of the pipeline: runs, measurements, fits, tables, figures and the report of one profile.
+# Called by pipeline/pipeline.mk after pipeline/plan.sh has written $(RUNS)/plan/$(PROFILE)/plan.mk:
+#   make -f pipeline/stage2.mk PROFILE=reduced BIN=build/bin results|tables|figures|report
+# Every rule's target is a file under runs/ or figures/out/, so an interrupted make resumes where it stopped
+# and `make -j` runs independent settle runs in parallel (each with --threads 1, see run_one.sh).
+PROFILE ?= reduced
+BIN ?= build/bin
+RUNS ?= runs
+PIPE := pipeline
+OUT := figures/out/$(PROFILE)
+DATA := $(OUT)/data
+RDF_WINDOW ?=
+export BIN RUNS RDF_WINDOW THREADS NICE
+
+PLAN_DIR := $(RUNS)/plan/$(PROFILE)
+include $(PLAN_DIR)/plan.mk
+
+.DELETE_ON_ERROR:
+.SUFFIXES:
+.PHONY: results tables figures report convergence
+
+results: $(PLAN_MEASURES) $(PLAN_FITS)
+
+# The tables are cheap: one stamp rebuilds all of them when any measurement, fit or the target file changes.
+TABLE_DEPS := $(PLAN_MEASURES) $(PLAN_FITS) $(PLAN_DIR)/points.tsv $(PLAN_DIR)/fits.tsv \
+  paper_targets/targets.json $(PIPE)/tables.sh
+$(DATA)/.stamp: $(TABLE_DEPS)
+	@$(PIPE)/tables.sh $(PROFILE)
+	@touch $@
+tables: $(DATA)/.stamp
+
+# Figures whose series the plan contains (fig7 needs 7a or 7b series).
+has_fig = $(shell cut -f4 $(PLAN_DIR)/points.tsv 2>/dev/null | tr ',' '\n' | grep -qx '$(1)' && echo yes)
+FIG_LIST := $(foreach f,2 3 4 5 6 8 9,$(if $(call has_fig,$(f)),fig$(f))) \
+  $(if $(call has_fig,7a)$(call has_fig,7b),fig7)
+FIG_FILES := $(foreach f,$(FIG_LIST),$(OUT)/$(f).png $(OUT)/$(f).pdf)
+
+$(OUT)/%.png $(OUT)/%.pdf: figures/%.gp figures/style.gp $(DATA)/.stamp
+	@$(PIPE)/draw.sh $* $(OUT)
+
+# Convergence of every run of the profile during settling (from /observables): figures/out/<profile>/convergence.png
+$(OUT)/convergence.png $(OUT)/convergence.pdf: figures/convergence.gp figures/style.gp $(DATA)/.stamp
+	@$(PIPE)/draw.sh convergence $(OUT)
+convergence: $(OUT)/convergence.png
+
+figures: $(FIG_FILES) $(OUT)/convergence.png
+	@echo "figures: $(PROFILE): $(FIG_LIST) convergence -> $(OUT)/"
+
+report: results
+	@$(PIPE)/check.sh $(PROFILE) --report

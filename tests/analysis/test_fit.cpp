@@ -1,0 +1,147 @@
+// Unit tests of the fits: planted parameters are recovered within 2σ, and the reported σ matches the scatter of the
+// estimates over repeated noisy draws within 30%.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <random>
+
+#include "analysis/fit.hpp"
+#include "analysis/util.hpp"
+
+using namespace silbert::analysis;
+
+namespace {
+
+struct Planted {
+  std::vector<double> x, truth_y, sigma;
+};
+
+// Draws `draws` noisy data sets, fits each, and checks coverage and error calibration for every parameter.
+void check_calibration(const Planted& p, const std::vector<double>& truth,
+                       const std::function<FitResult(const FitData&)>& fit, int draws, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const std::size_t np = truth.size();
+  std::vector<std::vector<double>> est(np);
+  std::vector<double> mean_err(np, 0.0);
+  std::vector<int> inside(np, 0);
+  for (int t = 0; t < draws; ++t) {
+    FitData d{p.x, p.truth_y, p.sigma};
+    for (std::size_t i = 0; i < d.y.size(); ++i) d.y[i] += p.sigma[i] * gauss(rng);
+    const FitResult r = fit(d);
+    for (std::size_t k = 0; k < np; ++k) {
+      if (r.fixed[k]) continue;
+      est[k].push_back(r.values[k]);
+      mean_err[k] += r.errors[k] / draws;
+      if (std::abs(r.values[k] - truth[k]) <= 2 * r.errors[k]) ++inside[k];
+    }
+    if (t == 0) EXPECT_GT(r.dof, 0);
+  }
+  // Noise-free data: the planted values exactly (to a millionth of their σ).
+  {
+    const FitResult r = fit(FitData{p.x, p.truth_y, p.sigma});
+    for (std::size_t k = 0; k < np; ++k) EXPECT_NEAR(r.values[k], truth[k], 1e-6 * r.errors[k] + 1e-12) << r.names[k];
+  }
+  for (std::size_t k = 0; k < np; ++k) {
+    if (est[k].empty()) continue;
+    double m = 0, s = 0;
+    for (double v : est[k]) m += v / static_cast<double>(est[k].size());
+    for (double v : est[k]) s += (v - m) * (v - m);
+    const double scatter = std::sqrt(s / static_cast<double>(est[k].size() - 1));
+    EXPECT_NEAR(mean_err[k] / scatter, 1.0, 0.30) << "parameter " << k << ": reported " << mean_err[k]
+                                                  << " vs scatter " << scatter;
+    // 95% expected within 2σ; 88% leaves room for the binomial noise of `draws` trials.
+    EXPECT_GE(inside[k], static_cast<int>(0.88 * draws)) << "parameter " << k;
+    std::printf("  param %zu: truth %.6g, mean estimate %.6g, mean reported sigma %.4g, scatter %.4g (ratio %.3f), "
+                "within 2 sigma in %d/%d draws\n",
+                k, truth[k], m, mean_err[k], scatter, mean_err[k] / scatter, inside[k], draws);
+    EXPECT_NEAR(m, truth[k], 4 * scatter / std::sqrt(static_cast<double>(est[k].size())) + 0.1 * scatter);
+  }
+}
+
+}  // namespace
+
+TEST(FitRdf, RecoversPlantedPowerLawAndCalibratedErrors) {
+  const double alpha = 0.52, pref = 0.31;
+  Planted p;
+  for (int k = 0; k < 30; ++k) {
+    const double x = 1e-5 * std::pow(10.0, k / 10.0);  // 1e-5 … 8e-3
+    p.x.push_back(x);
+    p.truth_y.push_back(pref * std::pow(x, -alpha));
+    p.sigma.push_back(0.05 * pref * std::pow(x, -alpha));
+  }
+  check_calibration(p, {alpha, pref}, [](const FitData& d) { return fit_rdf(d, 1e-4, 1e-2); }, 300, 101);
+  // The window is honoured: points outside it do not enter.
+  FitData d{p.x, p.truth_y, p.sigma};
+  const auto r = fit_rdf(d, 1e-4, 1e-2);
+  EXPECT_EQ(r.dof, 20 - 2);
+  EXPECT_NEAR(r.values[0], alpha, 1e-8);
+  EXPECT_NEAR(r.chi2, 0.0, 1e-12);
+}
+
+TEST(FitStiffness, RecoversZinfAmplitudeExponent) {
+  const double zinf = 6.01, a = 60.0, al = 0.498;
+  Planted p;
+  for (int k = 0; k <= 8; ++k) {
+    const double kn = 2e5 * std::pow(10.0, k / 2.0);
+    p.x.push_back(kn);
+    p.truth_y.push_back(zinf + a * std::pow(kn, -al));
+    p.sigma.push_back(0.002);
+  }
+  check_calibration(p, {zinf, a, al}, [](const FitData& d) { return fit_stiffness(d, std::nullopt); }, 300, 202);
+}
+
+TEST(FitStiffness, FixedExponentQuarter) {
+  const double zinf = 4.4, a = 9.0, al = 0.25;
+  Planted p;
+  for (int k = 0; k <= 4; ++k) {
+    const double kn = 2e5 * std::pow(10.0, k);
+    p.x.push_back(kn);
+    p.truth_y.push_back(zinf + a * std::pow(kn, -al));
+    p.sigma.push_back(0.01);
+  }
+  check_calibration(p, {zinf, a, al}, [](const FitData& d) { return fit_stiffness(d, 0.25); }, 300, 303);
+  FitData d{p.x, p.truth_y, p.sigma};
+  const auto r = fit_stiffness(d, 0.25);
+  EXPECT_TRUE(r.fixed[2]);
+  EXPECT_EQ(r.errors[2], 0.0);
+  EXPECT_EQ(r.dof, 3);
+}
+
+TEST(FitPhiInitial, RecoversEquation9) {
+  const double A = 0.5778, B = 0.0567, C = 4.3;
+  Planted p;
+  for (int k = 0; k < 8; ++k) {
+    const double phi = 0.02 + 0.04 * k;
+    p.x.push_back(phi);
+    p.truth_y.push_back(A + B * std::exp(-C * phi));
+    p.sigma.push_back(0.0005);
+  }
+  check_calibration(p, {A, B, C}, [](const FitData& d) { return fit_phi_initial(d); }, 300, 404);
+}
+
+TEST(FitErrors, TooFewPointsIsInputError) {
+  FitData d{{2e5, 2e6, 2e7}, {6.1, 6.05, 6.02}, {0.01, 0.01, 0.01}};
+  EXPECT_THROW(fit_stiffness(d, std::nullopt), InputError);
+  EXPECT_NO_THROW(fit_stiffness(d, 0.5));
+  FitData e{{0.1, 0.2, 0.3}, {0.6, 0.59, 0.58}, {0.001, 0.001, 0.001}};
+  EXPECT_THROW(fit_phi_initial(e), InputError);
+}
+
+TEST(FitErrors, FlatDataMakeTheExponentUndetermined) {
+  // z independent of k_n: the amplitude goes to 0 and the exponent then has no effect → singular Jacobian.
+  FitData d{{2e5, 2e6, 2e7, 2e8, 2e9}, {6.0, 6.0, 6.0, 6.0, 6.0}, {0.01, 0.01, 0.01, 0.01, 0.01}};
+  EXPECT_THROW(fit_stiffness(d, std::nullopt), FitError);
+}
+
+TEST(FitErrors, MissingErrorBarsNeedUnitWeights) {
+  FitData d{{2e5, 2e6, 2e7, 2e8}, {6.14, 6.05, 6.02, 6.01}, {0.0, 0.01, 0.01, 0.01}};
+  EXPECT_THROW(fit_stiffness(d, 0.5), InputError);
+  FitOptions o;
+  o.unit_weights = true;
+  const auto r = fit_stiffness(d, 0.5, o);
+  EXPECT_TRUE(r.errors_scaled);
+  EXPECT_GT(r.errors[0], 0.0);
+}
