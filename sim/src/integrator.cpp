@@ -15,6 +15,7 @@ namespace {
 
 constexpr std::size_t kGrainBlock = 4096;  // fixed summation blocks: thread-count independent
 constexpr std::size_t kPairBlock = 1024;
+constexpr std::size_t kParallelMin = 1024;  // grains below which step() runs serially
 
 // Per-block partial sums of the pair loop.
 struct PairSums {
@@ -31,6 +32,8 @@ class SimulationImpl final : public Simulation {
     dt_ = scene.dt();
     skin_ = scene.skin;
     n_ = static_cast<std::size_t>(s_.n);
+    // Small systems run serially: a parallel region costs a futex round trip (~5 µs), more than the work.
+    par_ = omp_get_max_threads() > 1 && n_ >= kParallelMin;
     force_.assign(n_, Vec3{});
     if constexpr (Frictional) {
       if (s_.omega.size() != n_) s_.omega.assign(n_, Vec3{});
@@ -62,15 +65,18 @@ class SimulationImpl final : public Simulation {
   }
 
   void step() override {
+    // Wall-clock split sampled every 16th step: clock reads can be system calls on virtual machines.
     using clock = std::chrono::steady_clock;
-    const auto t0 = clock::now();
+    const bool timed = (s_.step & 15) == 0;
+    clock::time_point t0, t1, t2, t3;
+    if (timed) t0 = clock::now();
     const double h = 0.5 * dt_;
     const double g = gravity_;
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia;
     const double lim2 = 0.25 * skin_ * skin_;
     int moved = 0;
     // 1. half kick, 2. drift (and the rebuild criterion)
-#pragma omp parallel for schedule(static) reduction(| : moved)
+#pragma omp parallel for schedule(static) reduction(| : moved) if (par_)
     for (std::size_t i = 0; i < n_; ++i) {
       Vec3 v = s_.vel[i] + h * (inv_m * force_[i]);
       v.z -= h * g;
@@ -79,15 +85,15 @@ class SimulationImpl final : public Simulation {
       if constexpr (Frictional) s_.omega[i] += (h * inv_i) * torque_[i];
       if (norm2(s_.pos[i] - nl_.pos_at_build[i]) > lim2) moved = 1;
     }
-    const auto t1 = clock::now();
+    if (timed) t1 = clock::now();
     // 3. neighbour list
     if (moved) rebuild();
-    const auto t2 = clock::now();
+    if (timed) t2 = clock::now();
     // 4. forces
     compute_forces(true);
-    const auto t3 = clock::now();
+    if (timed) t3 = clock::now();
     // 5. half kick
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (par_)
     for (std::size_t i = 0; i < n_; ++i) {
       Vec3 v = s_.vel[i] + h * (inv_m * force_[i]);
       v.z -= h * g;
@@ -98,10 +104,12 @@ class SimulationImpl final : public Simulation {
     // 6.
     ++s_.step;
     s_.time = static_cast<double>(s_.step) * dt_;
-    const auto t4 = clock::now();
-    timing_.integration += std::chrono::duration<double>((t1 - t0) + (t4 - t3)).count();
-    timing_.neighbor += std::chrono::duration<double>(t2 - t1).count();
-    timing_.forces += std::chrono::duration<double>(t3 - t2).count();
+    if (timed) {
+      const auto t4 = clock::now();
+      timing_.integration += 16 * std::chrono::duration<double>((t1 - t0) + (t4 - t3)).count();
+      timing_.neighbor += 16 * std::chrono::duration<double>(t2 - t1).count();
+      timing_.forces += 16 * std::chrono::duration<double>(t3 - t2).count();
+    }
     ++timing_.steps;
   }
 
@@ -244,7 +252,7 @@ class SimulationImpl final : public Simulation {
     [[maybe_unused]] const Vec3* omega = s_.omega.data();
     const std::size_t nblocks = sums_.size();
     PairSums* sums = sums_.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nblocks; ++b) {
       PairSums ps;
       const std::size_t kend = std::min(m, (b + 1) * kPairBlock);
@@ -331,7 +339,7 @@ class SimulationImpl final : public Simulation {
     [[maybe_unused]] Vec3* torque = torque_.data();
     Vec3* fdn_g = fdn_grain_.data();
     [[maybe_unused]] Vec3* ftan_g = ftan_grain_.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (par_)
     for (std::size_t i = 0; i < n; ++i) {
       Vec3 fsum{}, tsum{}, dsum{}, tansum{};
       for (std::uint32_t k = rs[i]; k < rs[i + 1]; ++k) {
@@ -369,7 +377,7 @@ class SimulationImpl final : public Simulation {
     ke_blocks_.resize(3 * nblocks);
     double* partial = ke_blocks_.data();
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia, g = gravity_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nblocks; ++b) {
       double sum = 0, corr_n = 0, corr_t = 0;
       const std::size_t end = std::min(n_, (b + 1) * kGrainBlock);
@@ -406,6 +414,7 @@ class SimulationImpl final : public Simulation {
   double gravity_ = units::gravity;
   double dt_ = 0, skin_ = 0.1;
   std::size_t n_ = 0;
+  bool par_ = false;
   NeighborList nl_;
   std::vector<Vec3> force_, torque_;
   std::vector<Vec3> fpair_, tq_;

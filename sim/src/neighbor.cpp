@@ -76,7 +76,7 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
 
   // Two deterministic passes over grains: count, then fill; each row sorted by j.
   std::vector<std::vector<std::uint32_t>> rows(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= 1024)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 pi = s.pos[i];
     const std::size_t c = cell_idx[i];
@@ -110,7 +110,7 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   j.resize(m);
   i_of.resize(m);
   keys.resize(m);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= 1024)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = row_start[i];
     for (std::uint32_t a : rows[i]) {
@@ -140,7 +140,7 @@ bool NeighborList::needs_rebuild(const State& s, double skin) const {
   const double lim2 = 0.25 * skin * skin;
   const auto n = s.pos.size();
   int flag = 0;
-#pragma omp parallel for schedule(static) reduction(| : flag)
+#pragma omp parallel for schedule(static) reduction(| : flag) if (n >= 1024)
   for (std::size_t i = 0; i < n; ++i)
     if (norm2(s.pos[i] - pos_at_build[i]) > lim2) flag = 1;
   return flag != 0;

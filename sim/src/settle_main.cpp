@@ -151,6 +151,8 @@ int main(int argc, char** argv) {
     return kExitInput;
   }
 
+  // A file-size limit (ulimit -f) must surface as a write error, not kill us with a partial file behind.
+  std::signal(SIGXFSZ, SIG_IGN);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   using clock = std::chrono::steady_clock;
@@ -238,7 +240,11 @@ int main(int argc, char** argv) {
     dem::write_output(out_path, out);
   } catch (const std::exception& e) {
     std::cerr << "settle: " << e.what() << "\n";
-    return kExitIo;
+    // After a failed write, HDF5's own exit handler may crash closing the broken file: skip it (the temporary
+    // file is already removed).
+    std::cerr.flush();
+    std::fflush(nullptr);
+    ::_exit(kExitIo);
   }
   if (!checkpoint_path.empty()) {
     std::error_code ec;

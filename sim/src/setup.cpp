@@ -83,13 +83,29 @@ std::vector<Vec3> make_bed(const Box& box, std::uint64_t seed) {
   auto circumcentres = [&]() {
     std::vector<std::pair<double, Vec3>> out;  // (clearance, point)
     for (std::uint32_t a = 0; a < bed.size(); ++a) {
-      std::vector<Vec3> nb;  // neighbours within 2d, as minimum-image offsets from a
-      grid.for_near(bed[a], reach, [&](std::uint32_t b) {
-        if (b <= a) return;
-        Vec3 dd = min_image_full(bed[b] - bed[a], box.lx, box.ly);
-        dd.z = 0;
-        if (norm2(dd) < 9 * d * d) nb.push_back(dd);
-      });
+      // Offsets to every sphere within 3d. When the cell is narrower than 6d one sphere (even a itself)
+      // can be within reach through several periodic images: enumerate them all (few spheres there).
+      std::vector<Vec3> nb;
+      const bool small_cell = box.lx < 6 * d || box.ly < 6 * d;
+      if (small_cell) {
+        for (std::uint32_t b = a; b < bed.size(); ++b) {
+          Vec3 base = min_image_full(bed[b] - bed[a], box.lx, box.ly);
+          base.z = 0;
+          for (int sx = -3; sx <= 3; ++sx)
+            for (int sy = -3; sy <= 3; ++sy) {
+              const Vec3 dd{base.x + sx * box.lx, base.y + sy * box.ly, 0.0};
+              const double r2 = norm2(dd);
+              if (r2 > 1e-12 && r2 < 9 * d * d) nb.push_back(dd);
+            }
+        }
+      } else {
+        grid.for_near(bed[a], reach, [&](std::uint32_t b) {
+          if (b <= a) return;
+          Vec3 dd = min_image_full(bed[b] - bed[a], box.lx, box.ly);
+          dd.z = 0;
+          if (norm2(dd) < 9 * d * d) nb.push_back(dd);
+        });
+      }
       for (std::size_t u = 0; u < nb.size(); ++u)
         for (std::size_t v = u + 1; v < nb.size(); ++v) {
           const Vec3 b = nb[u], c = nb[v];

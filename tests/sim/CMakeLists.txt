@@ -11,3 +11,10 @@ target_compile_definitions(sim_integration_tests PRIVATE SILBERT_BIN_DIR="${PROJ
 add_dependencies(sim_integration_tests settle)
 # RUN_SERIAL: these tests time-share both cores (2-thread runs); oversubscribed OpenMP barriers crawl.
 gtest_discover_tests(sim_integration_tests PROPERTIES LABELS integration RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+
+# Stiff and extreme cases (issue 7): minutes in all; labels integration + stiff.
+add_executable(sim_extreme_tests test_extreme.cpp)
+target_link_libraries(sim_extreme_tests PRIVATE Silbert::sim GTest::gtest_main)
+target_compile_definitions(sim_extreme_tests PRIVATE SILBERT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+gtest_discover_tests(sim_extreme_tests PROPERTIES LABELS "integration;stiff" ENVIRONMENT OMP_NUM_THREADS=1
+                     TIMEOUT 900 DISCOVERY_TIMEOUT 60)

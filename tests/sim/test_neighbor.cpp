@@ -66,8 +66,8 @@ TEST(ContactHistory, RekeyKeepsSurvivorsAndZeroesNewPairs) {
 }
 
 TEST(Bed, NoPointOfThePlaneIsFartherThanDFromABedCentre) {
+  for (const Box box : {Box{10, 8}, Box{3, 3}, Box{2, 2.5}, Box{4, 7}})
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const Box box{10, 8};
     const auto bed = make_bed(box, seed);
     Rng rng(seed, 99);
     for (int t = 0; t < 20000; ++t) {
@@ -79,7 +79,8 @@ TEST(Bed, NoPointOfThePlaneIsFartherThanDFromABedCentre) {
         d.y -= box.ly * std::round(d.y / box.ly);
         best = std::min(best, norm(d));  // 3-D distance from the plane point
       }
-      ASSERT_LT(best, 1.0) << "a grain centre could cross the bed at (" << p.x << ", " << p.y << ")";
+      ASSERT_LT(best, 1.0) << "a grain centre could cross the bed at (" << p.x << ", " << p.y << "), cell "
+                           << box.lx << " x " << box.ly << ", seed " << seed;
     }
     // No two bed spheres overlap.
     for (std::size_t a = 0; a < bed.size(); ++a)

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -145,5 +146,110 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"out_dir_missing", "", "-o /nonexistent/dir/out.h5", "does not exist"},
         BadCase{"both_gamma_and_restitution", "[contact]\nrestitution = 0.5\ngamma_n = 10.0\n", "", "contact.gamma_n"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
+
+// Bad --from states and I/O failures: one message, non-zero exit, no output file.
+class BadState : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = temp_dir("badstate");
+    write(dir_ / "s.toml", kSmall);
+    ASSERT_EQ(run_settle(scene() + " --max-steps 200 -o " + (dir_ / "good.h5").string(), dir_).rc, 0);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string scene() const { return (dir_ / "s.toml").string(); }
+  // Edits grain positions of the last frame of a copy of good.h5.
+  fs::path edited(const std::string& name, const std::function<void(std::vector<double>&)>& edit) {
+    const fs::path p = dir_ / name;
+    fs::copy_file(dir_ / "good.h5", p);
+    hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    hid_t ds = H5Dopen2(f, "/particles/grains/position/value", H5P_DEFAULT);
+    hid_t sp = H5Dget_space(ds);
+    std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    edit(v);
+    H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(sp);
+    H5Dclose(ds);
+    H5Fclose(f);
+    return p;
+  }
+  void expect_refused(const std::string& args, const std::string& must_say) {
+    const fs::path out = dir_ / "out.h5";
+    const auto r = run_settle(scene() + " " + args + " -o " + out.string(), dir_);
+    EXPECT_NE(r.rc, 0) << args;
+    EXPECT_NE(r.err.find(must_say), std::string::npos) << "message was: " << r.err;
+    EXPECT_FALSE(fs::exists(out));
+    for (const auto& e : fs::directory_iterator(dir_))
+      EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "temporary file left: " << e.path();
+  }
+  fs::path dir_;
+};
+
+TEST_F(BadState, GarbageFileIsRefused) {
+  write(dir_ / "garbage.h5", "this is not HDF5");
+  expect_refused("--from " + (dir_ / "garbage.h5").string(), "not an HDF5 file");
+}
+
+TEST_F(BadState, TruncatedFileIsRefused) {
+  fs::copy_file(dir_ / "good.h5", dir_ / "cut.h5");
+  fs::resize_file(dir_ / "cut.h5", fs::file_size(dir_ / "good.h5") / 2);
+  expect_refused("--from " + (dir_ / "cut.h5").string(), "cut.h5");
+}
+
+TEST_F(BadState, OtherSchemaIsRefused) {
+  const fs::path p = dir_ / "other.h5";
+  hid_t f = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t g = H5Gcreate2(f, "parameters", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, 10);
+  hid_t sp = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(g, "schema", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(a, t, "other/9\0\0");
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  H5Gclose(g);
+  H5Fclose(f);
+  expect_refused("--from " + p.string(), "schema");
+}
+
+TEST_F(BadState, OverlapAboveFivePercentIsRefused) {
+  const auto p = edited("overlap.h5", [](std::vector<double>& v) {
+    const std::size_t last = v.size() - 200 * 3;  // last frame, grain 0 and 1
+    v[last + 3] = v[last] + 0.9;
+    v[last + 4] = v[last + 1];
+    v[last + 5] = v[last + 2];
+  });
+  expect_refused("--from " + p.string(), "overlap");
+}
+
+TEST_F(BadState, GrainBelowTheBedIsRefused) {
+  const auto p = edited("below.h5", [](std::vector<double>& v) { v[v.size() - 1] = -0.5; });
+  expect_refused("--from " + p.string(), "below the bed");
+}
+
+TEST_F(BadState, UnwritableOutputDirectoryIsRefused) {
+  const auto r = run_settle(scene() + " --max-steps 10 -o /proc/silbert_out.h5", dir_);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_FALSE(r.err.empty());
+  EXPECT_FALSE(fs::exists("/proc/silbert_out.h5"));
+}
+
+TEST_F(BadState, FullDiskLeavesNoFile) {
+  // A 4 KiB file-size limit: the output (tens of KiB) cannot be written.
+  const fs::path out = dir_ / "big.h5";
+  const std::string cmd = "bash -c 'ulimit -f 4; " + dem::test::bin_dir() + "/settle " + scene() +
+                          " --max-steps 200 -o " + out.string() + "' 2> " + (dir_ / "err.txt").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << "settle must exit, not crash";
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "temporary file left: " << e.path();
+  std::ifstream in(dir_ / "err.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("settle:"), std::string::npos) << ss.str();
+}
 
 }  // namespace

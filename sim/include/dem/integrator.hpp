@@ -74,7 +74,7 @@ struct Carry {
 };
 
 struct StepTiming {
-  double neighbor = 0, forces = 0, integration = 0;  // wall seconds since construction
+  double neighbor = 0, forces = 0, integration = 0;  // wall seconds since construction (sampled: 1 step in 16, ×16)
   std::int64_t steps = 0;
 };
 
