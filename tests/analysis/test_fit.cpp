@@ -37,7 +37,9 @@ void check_calibration(const Planted& p, const std::vector<double>& truth,
       mean_err[k] += r.errors[k] / draws;
       if (std::abs(r.values[k] - truth[k]) <= 2 * r.errors[k]) ++inside[k];
     }
-    if (t == 0) EXPECT_GT(r.dof, 0);
+    if (t == 0) {
+      EXPECT_GT(r.dof, 0);
+    }
   }
   // Noise-free data: the planted values exactly (to a millionth of their σ).
   {

@@ -4,7 +4,7 @@ target_link_libraries(sim_unit_tests PRIVATE Silbert::sim GTest::gtest_main)
 target_compile_definitions(sim_unit_tests PRIVATE SILBERT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 gtest_discover_tests(sim_unit_tests PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
 
-add_executable(sim_integration_tests test_pile.cpp test_settle_cli.cpp test_checkpoint.cpp)
+add_executable(sim_integration_tests test_pile.cpp test_settle_cli.cpp test_checkpoint.cpp test_energy.cpp)
 target_link_libraries(sim_integration_tests PRIVATE Silbert::sim GTest::gtest_main ${HDF5_C_LIBRARIES})
 target_include_directories(sim_integration_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(sim_integration_tests PRIVATE SILBERT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

@@ -24,8 +24,9 @@
 //
 // Energy audit: E_kin + E_el − W_g + D = E_kin(0) + E_el(0), with W_g = m g Σ(z_0 − z) the work of gravity,
 // E_el = Σ k_n δ²/2 (Hertz: (2/5) k_n δ^{5/2}) + Σ f k_t |Δs_t|²/2, and D the dissipated energy (EnergyLedger).
-// The dashpot power is integrated with half-step velocities, so the residual is first order in δt
-// (measured in tests/sim/test_energy.cpp).
+// The dashpot work is taken as F_d·v(t+δt) δt (the pair loop's half-step part plus a per-grain correction
+// (δt²/2) a·F_d), consistent with what velocity Verlet does to the kinetic energy, so the residual is second
+// order in δt (measured in tests/sim/test_energy.cpp: ratio 4.0 for a halved step).
 //
 // Frictionless variant: Simulation<false, L> stores no Δs_t and no spins, and evaluates no tangential force.
 #pragma once
