@@ -33,3 +33,4 @@ clean:
 
 # Figures, profiles, sweeps and reports live in pipeline/pipeline.mk.
 -include pipeline/pipeline.mk
+-include bench/bench.mk

@@ -9,9 +9,20 @@ case $kind in
   rdf) files=$inputs; [ -n "$opts" ] && opts="--window $opts" ;;
   *) files=$(cat "$inputs") ;;
 esac
+# LOCAL_RUNS=no (make figures over a sweep's completed runs): fit the points measured so far
+missing=0
+if [ "${LOCAL_RUNS:-yes}" = no ] && [ "$kind" != rdf ]; then
+  kept=""
+  for f in $files; do if [ -f "$f" ]; then kept="$kept $f"; else missing=$((missing + 1)); fi; done
+  files=$kept
+fi
 log=${out%.json}.log
 # shellcheck disable=SC2086
 if "$BIN/fit" "$kind" $files $opts -o "$out.tmp" >"$log" 2>&1; then
+  if [ $missing -gt 0 ]; then
+    jq --argjson m $missing '. + {points_missing: $m}' "$out.tmp" >"$out.tmp2" && mv -f "$out.tmp2" "$out.tmp"
+    echo "[fit] $kind $opts: $missing points not measured yet (points_missing in $out)" >&2
+  fi
   mv -f "$out.tmp" "$out"
   echo "[fit] $kind $opts -> $out: $(jq -c '.parameters' "$out")"
 else

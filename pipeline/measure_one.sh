@@ -3,6 +3,13 @@
 set -eu
 dir=$1
 BIN=${BIN:-build/bin}
+if [ "${LOCAL_RUNS:-yes}" = no ]; then  # make figures over a sweep's completed runs: measure complete points only
+  missing=0 total=0
+  for f in $(cat "$dir/inputs"); do total=$((total + 1)); [ -f "$f" ] || missing=$((missing + 1)); done
+  if [ $missing -gt 0 ]; then
+    echo "[measure] $dir: not measured, $missing of $total runs missing" >&2; rm -f "$dir/measure.json"; exit 0
+  fi
+fi
 # shellcheck disable=SC2046
 if ! "$BIN/measure" $(cat "$dir/inputs") -o "$dir/measure.json.tmp" ${MEASURE_OPTS:-} >"$dir/measure.log" 2>&1; then
   echo "[measure] $dir FAILED:" >&2; tail -n 5 "$dir/measure.log" >&2; rm -f "$dir/measure.json.tmp"; exit 1

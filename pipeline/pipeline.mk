@@ -62,3 +62,4 @@ export: build
 
 clean-figures:
 	rm -rf figures/out
+-include pipeline/sweep.mk

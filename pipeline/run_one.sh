@@ -2,10 +2,21 @@
 # run_one.sh runs/<sha> -- one settle run of the cache. settle writes OUT.h5.tmp.<pid> and renames it on
 # success, so an interrupted run leaves no out.h5 and the next `make` starts it again.
 # THREADS: OpenMP threads (default: 1 under `make -j`, else all cores). NICE: nice level (default 10).
+# CHECKPOINT_EVERY=S (set by the sweeps, pipeline/slurm/task.sh): settle --checkpoint <dir>/checkpoint.h5
+#   --checkpoint-every S --resume, run in the background so that a SIGTERM/SIGINT sent to this script reaches
+#   it; settle then writes the checkpoint and exits 5, and so does this script (the log stays in log.tmp and
+#   the next attempt appends to it and resumes from the checkpoint).
+# LOCAL_RUNS=no (pipeline/sweep.mk sets it once a Slurm sweep of the profile was submitted): do not run a
+#   missing out.h5, report it and exit 0, so that `make figures` uses the completed runs only.
 set -eu
 dir=$1
 BIN=${BIN:-build/bin}
 [ -f "$dir/out.h5" ] && exit 0
+if [ "${LOCAL_RUNS:-yes}" = no ]; then
+  sha=$(basename "$dir")
+  echo "[run] ${sha%"${sha#????????????}"} missing: not run here (LOCAL_RUNS=no: a sweep runs it; make sweep-status)" >&2
+  exit 0
+fi
 if [ -z "${THREADS:-}" ]; then
   case " ${MAKEFLAGS:-} " in
     *" -j1 "*|*" -j 1 "*) THREADS=$(nproc) ;;
@@ -18,7 +29,21 @@ what=$(sed -n 's/^\(n\|cell\|seed\|phi_initial\|kn\|mu\|restitution\|ke_stop\) *
 echo "[run] ${sha%"${sha#????????????}"} $what(threads $THREADS)"
 start=$(date +%s)
 rc=0
-nice -n "${NICE:-10}" "$BIN/settle" "$dir/scene.toml" -o "$dir/out.h5" --threads "$THREADS" >"$dir/log.tmp" 2>&1 || rc=$?
+if [ -n "${CHECKPOINT_EVERY:-}" ]; then
+  nice -n "${NICE:-10}" "$BIN/settle" "$dir/scene.toml" -o "$dir/out.h5" --threads "$THREADS" \
+    --checkpoint "$dir/checkpoint.h5" --checkpoint-every "$CHECKPOINT_EVERY" --resume >>"$dir/log.tmp" 2>&1 &
+  pid=$!
+  trap 'kill -TERM $pid 2>/dev/null || :' TERM INT
+  wait $pid || rc=$?
+  while kill -0 $pid 2>/dev/null; do rc=0; wait $pid || rc=$?; done  # a trapped signal interrupts wait
+  trap - TERM INT
+  if [ $rc -eq 5 ]; then
+    echo "[run] ${sha%"${sha#????????????}"} interrupted: checkpoint $dir/checkpoint.h5 (resumes on the next call)" >&2
+    exit 5
+  fi
+else
+  nice -n "${NICE:-10}" "$BIN/settle" "$dir/scene.toml" -o "$dir/out.h5" --threads "$THREADS" >"$dir/log.tmp" 2>&1 || rc=$?
+fi
 if [ $rc -ne 0 ] || [ ! -f "$dir/out.h5" ]; then
   mv -f "$dir/log.tmp" "$dir/log.failed"
   echo "[run] ${sha%"${sha#????????????}"} FAILED (exit $rc); last lines of $dir/log.failed:" >&2
