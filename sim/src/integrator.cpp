@@ -267,8 +267,15 @@ class SimulationImpl final : public Simulation {
           fnv[k] = 0;
           fdn[k] = Vec3{};
           if constexpr (Frictional) {
-            // Δs_t is dropped when the contact opens; its spring energy is lost (for Hertz it is ~0 there).
-            if constexpr (L == LawKind::hooke) ps.d_coulomb += 0.5 * p.kt * norm2(xi[k]);
+            // Δs_t is dropped when the contact opens: the spring energy it stored at the last step is lost.
+            if (update && norm2(xi[k]) != 0.0) {
+              double f_old = 1.0;
+              if constexpr (L == LawKind::hertz) {
+                const Vec3 v = is_bed ? vel[i] : vel[i] - vel[a];
+                f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
+              }
+              ps.d_coulomb += 0.5 * f_old * p.kt * norm2(xi[k]);
+            }
             xi[k] = Vec3{};
             tq[k] = Vec3{};
             ftan[k] = Vec3{};
@@ -298,7 +305,11 @@ class SimulationImpl final : public Simulation {
           const Vec3 vt = v - vn * nrm;
           const Vec3 w = is_bed ? radius * omega[i] : radius * (omega[i] + omega[a]);
           const Vec3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
-          const double u_old = 0.5 * f * p.kt * norm2(xi[k]);
+          // Spring energy stored at the previous step. Hertz: with the stiffness f k_t of that step, where
+          // the separation was d − δt v exactly (the drift moved the pair by δt times this relative velocity).
+          double f_old = f;
+          if constexpr (L == LawKind::hertz) f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
+          const double u_old = 0.5 * f_old * p.kt * norm2(xi[k]);
           const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, xi[k]);  // Eq. 3
           const double u_new = 0.5 * f * p.kt * norm2(xi[k]);
           ps.elastic += u_new;
