@@ -66,11 +66,13 @@ BUNDLE=$PLAN/bundle.json
       --slurpfile f <( [ -s "$f" ] && cat "$f" || echo null ) '{series: $series, kind: $kind, opts: $opts, fit: $f[0]}'
   done <"$PLAN/fits.tsv"
   echo ']}'
-} >"$BUNDLE.tmp"
-mv -f "$BUNDLE.tmp" "$BUNDLE"
+} >"$BUNDLE.tmp.$$"
+# Per-process temporary names: ctest runs several checks of one profile at once; rename is atomic.
+mv -f "$BUNDLE.tmp.$$" "$BUNDLE"
 
 RESULTS=$PLAN/check.json
-jq -n --slurpfile T0 "$TARGETS" --slurpfile B0 "$BUNDLE" --arg P "$TOLP" -f pipeline/check.jq >"$RESULTS"
+jq -n --slurpfile T0 "$TARGETS" --slurpfile B0 "$BUNDLE" --arg P "$TOLP" -f pipeline/check.jq >"$RESULTS.tmp.$$"
+mv -f "$RESULTS.tmp.$$" "$RESULTS"
 
 SEL='.[]'
 [ -n "$ONLY" ] && SEL=".[] | select(.id == \"$ONLY\")"
