@@ -470,6 +470,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunR
     write_vecs(f, "force", c.force);
     write_vecs(f, "torque", c.torque);
     write_vecs(f, "pos_at_build", c.pos_at_build);
+    write_ds(f, "slot_grain", H5T_NATIVE_UINT32, H5T_STD_U32LE, {s.id.size()}, s.id.data());
     write_ds(f, "history_keys", H5T_NATIVE_UINT64, H5T_STD_U64LE, {keys.size()}, keys.data());
     write_vecs(f, "history_xi", xi);
     std::vector<std::int64_t> os, oc;
@@ -522,10 +523,11 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.carry.torque = r.vecs("torque");
   c.carry.pos_at_build = r.vecs("pos_at_build");
   s.history.keys = r.read<std::uint64_t>("history_keys", H5T_NATIVE_UINT64);
+  s.id = r.read<std::uint32_t>("slot_grain", H5T_NATIVE_UINT32);
   s.history.xi = r.vecs("history_xi");
   const auto n = static_cast<std::size_t>(s.n);
   if (s.pos.size() != n || s.vel.size() != n || c.carry.force.size() != n || c.carry.pos_at_build.size() != n ||
-      s.history.keys.size() != s.history.xi.size())
+      s.history.keys.size() != s.history.xi.size() || (!s.id.empty() && s.id.size() != n))
     r.corrupt("inconsistent array lengths");
   RunRecord& rec = c.record;
   rec.first_step = r.i("first_step");

@@ -34,6 +34,7 @@ class SimulationImpl final : public Simulation {
     n_ = static_cast<std::size_t>(s_.n);
     // Small systems run serially: a parallel region costs a futex round trip (~5 µs), more than the work.
     par_ = omp_get_max_threads() > 1 && n_ >= kParallelMin;
+    sort_ = static_cast<std::int64_t>(n_) >= o.sort_min && n_ > 1;
     force_.assign(n_, Vec3{});
     if constexpr (Frictional) {
       if (s_.omega.size() != n_) s_.omega.assign(n_, Vec3{});
@@ -130,7 +131,7 @@ class SimulationImpl final : public Simulation {
   double max_overlap() const override { return max_overlap_; }
   std::uint32_t max_overlap_grain() const override {
     for (std::size_t k = 0; k < nl_.size(); ++k)
-      if (overlap_of(k) == max_overlap_) return nl_.i_of[k];
+      if (overlap_of(k) == max_overlap_) return s_.grain_of(nl_.i_of[k]);
     return 0;
   }
   double bed_force_z() const override {
@@ -153,8 +154,23 @@ class SimulationImpl final : public Simulation {
       c.fn = fn_[k];
       c.ft = fpair_[k] - fn_[k] * c.normal;
       if constexpr (Frictional) c.xi = s_.history.xi[k];
+      // Report in grain numbers, (i < j), whatever the storage order.
+      c.i = s_.grain_of(c.i);
+      if (c.j < n_) {
+        c.j = s_.grain_of(c.j);
+        if (c.i > c.j) {
+          std::swap(c.i, c.j);
+          c.normal = -c.normal;
+          c.ft = -c.ft;
+          c.xi = -c.xi;
+        }
+      }
       out.push_back(c);
     }
+    if (!s_.id.empty())
+      std::sort(out.begin(), out.end(), [](const Contact& l, const Contact& r) {
+        return l.i != r.i ? l.i < r.i : l.j < r.j;
+      });
     return out;
   }
   const NeighborList& neighbors() const override { return nl_; }
@@ -166,7 +182,7 @@ class SimulationImpl final : public Simulation {
     const auto fp = fpair_;
     const auto fn = fn_;
     const auto old_keys = nl_.keys;
-    rebuild();
+    rebuild(false);
     // Carry the per-pair forces over too, so that contacts() still reports the last evaluation.
     std::size_t a = 0;
     for (std::size_t b = 0; b < nl_.size(); ++b) {
@@ -223,10 +239,84 @@ class SimulationImpl final : public Simulation {
     sums_.assign((m + kPairBlock - 1) / kPairBlock, PairSums{});
   }
 
-  void rebuild() {
+  void rebuild(bool allow_sort = true) {
+    if (sort_ && allow_sort) sort_grains();
     nl_.build(s_, skin_, true);
     resize_pairs();
     if constexpr (Frictional) s_.history.rekey(nl_.keys);
+  }
+
+  // Renumbers the storage slots in cell order (z-major, cells of side ≥ 1 + skin), so that neighbours sit
+  // close in memory. Depends on positions only (deterministic, thread-count independent). Everything indexed by
+  // slot moves with the grain; the history keys are re-mapped (ξ_ji = −ξ_ij when a pair's order flips).
+  void sort_grains() {
+    const Box b = s_.box;
+    const double h = 1.0 + skin_;
+    const int nx = std::max(1, static_cast<int>(b.lx / h)), ny = std::max(1, static_cast<int>(b.ly / h));
+    double zmin = INFINITY;
+    for (const auto& p : s_.pos) zmin = std::min(zmin, p.z);
+    std::vector<std::uint64_t> key(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Vec3& p = s_.pos[i];
+      double x = p.x - b.lx * std::floor(p.x / b.lx), y = p.y - b.ly * std::floor(p.y / b.ly);
+      const auto cx = static_cast<std::uint64_t>(std::min(nx - 1, std::max(0, static_cast<int>(x / (b.lx / nx)))));
+      const auto cy = static_cast<std::uint64_t>(std::min(ny - 1, std::max(0, static_cast<int>(y / (b.ly / ny)))));
+      const auto cz = static_cast<std::uint64_t>(std::min(1e9, std::max(0.0, (p.z - zmin) / h)));
+      key[i] = ((cz * static_cast<std::uint64_t>(ny) + cy) * static_cast<std::uint64_t>(nx) + cx) << 24 |
+               (i & 0xFFFFFF);  // ties by slot: a total order, so the sort is deterministic
+    }
+    std::vector<std::uint32_t> order(n_);  // new slot → old slot
+    for (std::size_t i = 0; i < n_; ++i) order[i] = static_cast<std::uint32_t>(i);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) {
+      return key[a] != key[c] ? key[a] < key[c] : a < c;
+    });
+    bool identity = true;
+    for (std::size_t i = 0; i < n_ && identity; ++i) identity = order[i] == i;
+    if (identity) return;
+    std::vector<std::uint32_t> inv(n_);
+    for (std::size_t i = 0; i < n_; ++i) inv[order[i]] = static_cast<std::uint32_t>(i);
+    auto permute = [&](auto& v) {
+      if (v.size() != n_) return;
+      auto old = v;
+      for (std::size_t i = 0; i < n_; ++i) v[i] = old[order[i]];
+    };
+    if (s_.id.empty()) {
+      s_.id.resize(n_);
+      for (std::size_t i = 0; i < n_; ++i) s_.id[i] = static_cast<std::uint32_t>(i);
+    }
+    permute(s_.pos);
+    permute(s_.vel);
+    permute(s_.omega);
+    permute(s_.id);
+    permute(force_);
+    permute(torque_);
+    permute(nl_.pos_at_build);
+    if constexpr (Frictional) {
+      auto& hist = s_.history;
+      std::vector<std::pair<std::uint64_t, Vec3>> moved;
+      moved.reserve(hist.keys.size());
+      for (std::size_t k = 0; k < hist.keys.size(); ++k) {
+        if (norm2(hist.xi[k]) == 0.0) continue;  // only touching pairs carry history
+        auto a = static_cast<std::uint32_t>(hist.keys[k] >> 32), c = static_cast<std::uint32_t>(hist.keys[k]);
+        a = inv[a];
+        Vec3 xi = hist.xi[k];
+        if (c < n_) {
+          c = inv[c];
+          if (a > c) {
+            std::swap(a, c);
+            xi = -xi;
+          }
+        }
+        moved.emplace_back(ContactHistory::key(a, c), xi);
+      }
+      std::sort(moved.begin(), moved.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+      hist.keys.clear();
+      hist.xi.clear();
+      for (const auto& [k, xi] : moved) {
+        hist.keys.push_back(k);
+        hist.xi.push_back(xi);
+      }
+    }
   }
 
   void compute_forces(bool update) {
@@ -425,7 +515,7 @@ class SimulationImpl final : public Simulation {
   double gravity_ = units::gravity;
   double dt_ = 0, skin_ = 0.1;
   std::size_t n_ = 0;
-  bool par_ = false;
+  bool par_ = false, sort_ = false;
   NeighborList nl_;
   std::vector<Vec3> force_, torque_;
   std::vector<Vec3> fpair_, tq_;
@@ -466,6 +556,13 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, S
 
 Frame snapshot(const State& s) {
   Frame f{s.step, s.time, s.pos, s.vel, s.omega};
+  if (!s.id.empty()) {
+    for (std::size_t k = 0; k < s.id.size(); ++k) {
+      f.pos[s.id[k]] = s.pos[k];
+      f.vel[s.id[k]] = s.vel[k];
+      if (!s.omega.empty()) f.omega[s.id[k]] = s.omega[k];
+    }
+  }
   for (auto& p : f.pos) p = wrapped(p, s.box);
   return f;
 }
@@ -525,7 +622,7 @@ bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, Ru
           bad = i;
           break;
         }
-      fail("non-finite state", bad, "the time step is probably too long: " + dt_advice);
+      fail("non-finite state", st.grain_of(bad), "the time step is probably too long: " + dt_advice);
     }
     if (sim.max_overlap() > scene.max_overlap) {
       std::ostringstream o;
@@ -542,12 +639,12 @@ bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, Ru
       if (st.pos[i].z < -units::diameter) {
         std::ostringstream o;
         o << "grain below the bed (z = " << st.pos[i].z << ")";
-        fail(o.str(), i, "it passed through the bed: " + dt_advice);
+        fail(o.str(), st.grain_of(i), "it passed through the bed: " + dt_advice);
       }
       if (st.pos[i].z > rec.z_limit) {
         std::ostringstream o;
         o << "grain far above the pile (z = " << st.pos[i].z << " > " << rec.z_limit << ")";
-        fail(o.str(), i, "energy is being created: " + dt_advice);
+        fail(o.str(), st.grain_of(i), "energy is being created: " + dt_advice);
       }
     }
   };

@@ -4,6 +4,11 @@
 
 #include <omp.h>
 
+#include <cstdio>
+#include <cstring>
+#include <unistd.h>
+
+#include "dem/h5io.hpp"
 #include "dem/integrator.hpp"
 #include "dem/setup.hpp"
 #include "test_support.hpp"
@@ -91,6 +96,96 @@ TEST(ContactHistory, SurvivesRebuildsInAPile) {
     EXPECT_EQ(before[c].xi.y, after[c].xi.y);
     EXPECT_EQ(before[c].xi.z, after[c].xi.z);
   }
+}
+
+}  // namespace
+
+namespace {
+
+// Spatial sorting (grains renumbered in cell order at each rebuild) changes only the summation order: a 10^4-step
+// trajectory of a dense pile agrees with the unsorted one to rounding (1e-9 d), and is exact across a
+// checkpoint/restart and across thread counts.
+// A pile that has landed and is still creeping (KE per grain below 1e-4 mgd): a fixed dense workload.
+State dense_pile(std::int64_t n, double cell) {
+  Scene sc = pile_scene(0.5);
+  sc.n = n;
+  sc.cell_x = sc.cell_y = cell;
+  sc.phi_initial = 0.3;
+  sc.ke_stop = 1e-4;
+  validate(sc);
+  auto sim = make_simulation(sc, make_initial_state(sc), SimOptions{1.0, false, 1 << 30});
+  auto rec = begin_run(*sim);
+  run_to_rest(*sim, sc, 1'000'000, rec, {});
+  return sim->state();
+}
+
+Scene sorted_scene(std::int64_t n, double cell) {
+  Scene sc = pile_scene(0.5);
+  sc.n = n;
+  sc.cell_x = sc.cell_y = cell;
+  sc.phi_initial = 0.3;
+  validate(sc);
+  return sc;
+}
+
+TEST(Sorting, TrajectoryAgreesWithUnsortedToRounding) {
+  const State start = dense_pile(300, 6);
+  const Scene sc = sorted_scene(300, 6);
+  auto plain = make_simulation(sc, start, SimOptions{1.0, false, 1 << 30});
+  auto sorted = make_simulation(sc, start, SimOptions{1.0, false, 1});
+  for (int k = 0; k < 10000; ++k) {
+    plain->step();
+    sorted->step();
+  }
+  ASSERT_FALSE(sorted->state().id.empty()) << "sorting never happened";
+  ASSERT_GT(sorted->neighbors().builds, 1);
+  const Frame a = snapshot(plain->state()), b = snapshot(sorted->state());
+  double dev = 0, moved = 0;
+  for (std::size_t i = 0; i < a.pos.size(); ++i) {
+    dev = std::max(dev, norm(a.pos[i] - b.pos[i]));
+    moved = std::max(moved, norm(a.pos[i] - snapshot(start).pos[i]));
+  }
+  std::printf("sorted vs unsorted after 1e4 steps: max deviation %.2e d (grains moved up to %.3f d)\n", dev, moved);
+  EXPECT_LT(dev, 1e-9);
+  EXPECT_GT(moved, 1e-3) << "the pile must move for the check to mean anything";
+  // Contacts are reported in grain numbers either way.
+  const auto ca = plain->contacts(), cb = sorted->contacts();
+  ASSERT_EQ(ca.size(), cb.size());
+  for (std::size_t c = 0; c < ca.size(); ++c) {
+    EXPECT_EQ(ca[c].i, cb[c].i);
+    EXPECT_EQ(ca[c].j, cb[c].j);
+    EXPECT_NEAR(ca[c].xi.x, cb[c].xi.x, 1e-9);
+  }
+}
+
+TEST(Sorting, ExactAcrossCheckpointAndThreadCounts) {
+  const State start = dense_pile(1200, 8);
+  const Scene sc = sorted_scene(1200, 8);
+  const SimOptions sorted_opts{1.0, false, 1};
+  auto frames_after = [&](int threads, bool restart) {
+    omp_set_num_threads(threads);
+    auto sim = make_simulation(sc, start, sorted_opts);
+    auto rec = begin_run(*sim);
+    for (int k = 0; k < 3000; ++k) sim->step();
+    if (restart) {
+      const std::string ck = testing::TempDir() + "/sorted_ck_" + std::to_string(::getpid()) + ".h5";
+      write_checkpoint(ck, *sim, rec, sc.to_toml(), sc.sha256());
+      auto c = read_checkpoint(ck);
+      std::remove(ck.c_str());
+      sim = make_simulation(sc, std::move(c.state), sorted_opts, &c.carry);
+    }
+    for (int k = 0; k < 3000; ++k) sim->step();
+    return snapshot(sim->state());
+  };
+  const Frame ref = frames_after(1, false);
+  for (auto [threads, restart] : {std::pair{2, false}, std::pair{1, true}, std::pair{2, true}}) {
+    const Frame f = frames_after(threads, restart);
+    ASSERT_EQ(ref.pos.size(), f.pos.size());
+    EXPECT_EQ(0, std::memcmp(ref.pos.data(), f.pos.data(), ref.pos.size() * sizeof(Vec3)))
+        << "threads=" << threads << " restart=" << restart;
+    EXPECT_EQ(0, std::memcmp(ref.omega.data(), f.omega.data(), ref.omega.size() * sizeof(Vec3)));
+  }
+  omp_set_num_threads(omp_get_num_procs());
 }
 
 }  // namespace

@@ -115,13 +115,15 @@ class Simulation {
 struct SimOptions {
   double gravity = 1.0;        // g in units of g: 0 isolates binary collisions in tests
   bool force_general = false;  // run the general (frictional) path even at μ = 0
+  // Grains are re-sorted by cell at every neighbour-list rebuild when N ≥ sort_min (memory locality).
+  std::int64_t sort_min = 4096;
 };
 // `carry` (from a checkpoint) restores the forces and list reference positions instead of evaluating
 // forces afresh; positions are then not re-wrapped.
 std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options = {},
                                             const Carry* carry = nullptr);
 
-// A frame of the trajectory (x, y wrapped into the cell).
+// A frame of the trajectory (x, y wrapped into the cell), in grain numbers (whatever the storage order).
 struct Frame {
   std::int64_t step;
   double time;

@@ -45,7 +45,11 @@ struct EnergyLedger {
 };
 
 struct State {
+  std::uint32_t grain_of(std::size_t slot) const { return id.empty() ? static_cast<std::uint32_t>(slot) : id[slot]; }
   std::int64_t n = 0;                 // grains
+  // Grain number of each storage slot when the simulation keeps grains sorted by cell for memory locality
+  // (N ≥ SimOptions::sort_min); empty means slot = grain number. Outputs are always in grain numbers.
+  std::vector<std::uint32_t> id;
   Box box;
   std::vector<Vec3> pos, vel;         // grains
   std::vector<Vec3> omega;            // spins; empty in the frictionless variant
