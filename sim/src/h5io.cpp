@@ -135,6 +135,24 @@ std::vector<double> flatten(const std::vector<Vec3>& v) {
   return out;
 }
 
+// The observables as columns (output and checkpoint store them alike).
+struct ObservationColumns {
+  std::vector<std::int64_t> step, contacts;
+  std::vector<double> time, ke, max_overlap, residual;
+};
+ObservationColumns columns(const std::vector<Observation>& obs) {
+  ObservationColumns c;
+  for (const auto& o : obs) {
+    c.step.push_back(o.step);
+    c.contacts.push_back(o.contacts);
+    c.time.push_back(o.time);
+    c.ke.push_back(o.ke);
+    c.max_overlap.push_back(o.max_overlap);
+    c.residual.push_back(o.energy_residual);
+  }
+  return c;
+}
+
 void write_file(hid_t file, const OutputData& d) {
   const std::size_t n = static_cast<std::size_t>(d.final_state.n);
   {
@@ -196,16 +214,7 @@ void write_file(hid_t file, const OutputData& d) {
   }
   {
     H obs(make_group(file, "observables"), H5Gclose);
-    std::vector<std::int64_t> steps, contacts;
-    std::vector<double> times, ke, mo, res;
-    for (const auto& o : d.observations) {
-      steps.push_back(o.step);
-      times.push_back(o.time);
-      ke.push_back(o.ke);
-      contacts.push_back(o.contacts);
-      mo.push_back(o.max_overlap);
-      res.push_back(o.energy_residual);
-    }
+    const auto [steps, contacts, times, ke, mo, res] = columns(d.observations);
     const hsize_t s = steps.size();
     auto element = [&](const char* name, auto write_value) {
       H g(make_group(obs, name), H5Gclose);
@@ -473,16 +482,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunR
     write_ds(f, "slot_grain", H5T_NATIVE_UINT32, H5T_STD_U32LE, {s.id.size()}, s.id.data());
     write_ds(f, "history_keys", H5T_NATIVE_UINT64, H5T_STD_U64LE, {keys.size()}, keys.data());
     write_vecs(f, "history_xi", xi);
-    std::vector<std::int64_t> os, oc;
-    std::vector<double> ot, ok, om, orr;
-    for (const auto& o : rec.observations) {
-      os.push_back(o.step);
-      ot.push_back(o.time);
-      ok.push_back(o.ke);
-      oc.push_back(o.contacts);
-      om.push_back(o.max_overlap);
-      orr.push_back(o.energy_residual);
-    }
+    const auto [os, oc, ot, ok, om, orr] = columns(rec.observations);
     const hsize_t no = os.size();
     write_int64s(f, "obs_step", {no}, os.data());
     write_doubles(f, "obs_time", {no}, ot.data());
