@@ -1,8 +1,33 @@
 #!/bin/sh
-# measure_one.sh runs/points/<key> -- pools the runs listed in <key>/inputs (one per seed) with `measure`.
+# measure_one.sh runs/points/<key> -- pools the runs listed in <key>/inputs (one per seed) with `measure`, then
+#   makes the settling series of the point's first run (below).
+# measure_one.sh --series runs/<sha> -- `measure --series` of one run: runs/<sha>/series.json (bulk z and phi of
+#   every stored frame, for the convergence figure) when its out.h5 holds more than 2 frames and series.json is
+#   missing or older than out.h5; otherwise nothing. A failure is reported and leaves no series.json, but does
+#   not fail the caller (the convergence figure is then drawn without z_bulk, phi_bulk for that run).
 set -eu
-dir=$1
 BIN=${BIN:-build/bin}
+if [ "$1" = --series ]; then
+  run=$2
+  [ -f "$run/out.h5" ] || exit 0
+  if [ -s "$run/series.json" ] && [ ! "$run/out.h5" -nt "$run/series.json" ]; then exit 0; fi
+  if [ -s "$run/run.json" ] && [ ! "$run/out.h5" -nt "$run/run.json" ]; then
+    frames=$(jq -r '.frames // 0' "$run/run.json")
+  else
+    frames=$("$BIN/h5tool" info "$run/out.h5" | jq -r '.frames // 0') || frames=0
+  fi
+  case $frames in '' | *[!0-9]*) frames=0 ;; esac
+  if [ "$frames" -le 2 ]; then rm -f "$run/series.json"; exit 0; fi
+  if "$BIN/measure" --series "$run/out.h5" -o "$run/series.json.tmp" ${SERIES_OPTS:-} >"$run/series.log" 2>&1; then
+    mv -f "$run/series.json.tmp" "$run/series.json"
+    echo "[series] $run: $(jq -r '"\(.n_measurable) of \(.n_frames) frames measured"' "$run/series.json")"
+  else
+    echo "[series] $run FAILED (convergence drawn without z, phi):" >&2; tail -n 2 "$run/series.log" >&2
+    rm -f "$run/series.json.tmp" "$run/series.json"
+  fi
+  exit 0
+fi
+dir=$1
 if [ "${LOCAL_RUNS:-yes}" = no ]; then  # make figures over a sweep's completed runs: measure complete points only
   missing=0 total=0
   for f in $(cat "$dir/inputs"); do total=$((total + 1)); [ -f "$f" ] || missing=$((missing + 1)); done
@@ -16,3 +41,5 @@ if ! "$BIN/measure" $(cat "$dir/inputs") -o "$dir/measure.json.tmp" ${MEASURE_OP
 fi
 mv -f "$dir/measure.json.tmp" "$dir/measure.json"
 echo "[measure] $dir: z = $(jq -r '"\(.z) ± \(.z_err), phi = \(.phi) ± \(.phi_err), n_bulk = \(.n_bulk)"' "$dir/measure.json")"
+first=$(head -n1 "$dir/inputs")
+"$0" --series "$(dirname "$first")"

@@ -18,6 +18,11 @@
 #   paper_figN.dat   x y yerr "label" of the paper's numbers for figure N
 #   runs.dat         per run: series x seed sha wall_s threads steps stop_reason
 #   S.conv.dat       per point: blocks of (time, z_global = 2 contacts / N, KE) of its first seed's run
+#                    (runs/<sha>/observables.dat)
+#   S.conv_bulk.dat  per point whose first run stores more than 2 frames: blocks of (time, z_bulk, phi_bulk,
+#                    n_bulk, step, block) from runs/<sha>/series.json (`measure --series`), measurable frames
+#                    only; `block` is the index of the point's block in S.conv.dat (same colour in the figure)
+#   convergence.dat, convergence_bulk.dat   copies of S.conv.dat, S.conv_bulk.dat of the convergence series
 set -euo pipefail
 set -f
 PROFILE=${1:?usage: tables.sh PROFILE}
@@ -73,7 +78,7 @@ for S in $series_list; do
     echo "# $S: x z z_err phi phi_err z_no_rattlers rattler_fraction n_bulk n_runs cpu_s   (profile $PROFILE)"
   } >"$DATA/$S.dat"
   : >"$DATA/$S.pz.dat"; : >"$DATA/$S.gr.dat"; : >"$DATA/$S.grlog.dat"; : >"$DATA/$S.zeta.dat"
-  : >"$DATA/$S.ftfn.dat"; : >"$DATA/$S.conv.dat"
+  : >"$DATA/$S.ftfn.dat"; : >"$DATA/$S.conv.dat"; : >"$DATA/$S.conv_bulk.dat"; conv_block=0
   echo "# x alpha alpha_err prefactor prefactor_err window_lo window_hi chi2_dof" >"$DATA/$S.rdf_fit.dat"
   while IFS=$'\t' read -r _ x key _ shas _; do
     m=$RUNS/points/$key/measure.json
@@ -117,6 +122,14 @@ for S in $series_list; do
         { echo "\"$lab\" \"z_global\" \"ke\""
           awk -v n="$n" '!/^#/ && NF >= 4 { printf "%s %.6g %s\n", $2, 2 * $4 / n, $3 }' "$RUNS/$s/observables.dat"
           echo; echo; } >>"$DATA/$S.conv.dat"
+        # bulk z and phi of the stored frames (made by measure_one.sh; made here if missing or stale)
+        "$ROOT/pipeline/measure_one.sh" --series "$RUNS/$s"
+        if [ -s "$RUNS/$s/series.json" ] && jq -e '.n_measurable > 0' "$RUNS/$s/series.json" >/dev/null; then
+          jq -r --arg l "$lab" --argjson b "$conv_block" '"\"\($l)\" \"z_bulk\" \"phi_bulk\" \"n_bulk\" \"step\" \"block\"",
+             (.frames[] | select(.measurable) | "\(.time) \(.z) \(.phi) \(.n_bulk) \(.step) \($b)"), "", ""' \
+            "$RUNS/$s/series.json" >>"$DATA/$S.conv_bulk.dat"
+        fi
+        conv_block=$((conv_block + 1))
         first=0
       fi
     done
@@ -126,6 +139,7 @@ done
 # the convergence figure shows one series: mu_e0.88 when the profile has it, else its first series
 conv=mu_e0.88; grep -q "^mu_e0.88	" "$PLAN/points.tsv" || conv=$(echo "$series_list" | head -n1)
 [ -f "$DATA/$conv.conv.dat" ] && cp -f "$DATA/$conv.conv.dat" "$DATA/convergence.dat"
+[ -f "$DATA/$conv.conv_bulk.dat" ] && cp -f "$DATA/$conv.conv_bulk.dat" "$DATA/convergence_bulk.dat"
 
 # ---- series fits ------------------------------------------------------------------------------------------
 while IFS=$'\t' read -r S kind opts f; do
@@ -163,7 +177,7 @@ declare -A TITLE=(
   [7]="z against k_n: (a) frictionless with the Eq. 7 fit and z = 6; (b) [mu, eps] = [0.5, 0.88], [0.5, 0.50], [0.5, 0.26], [10, 0.26] with Eq. 7 fits."
   [8]="P(zeta), zeta = F_t/(mu F_n), normalised by its maximum, for several mu."
   [9]="phi_f and z against phi_i for k_n = 2e5 mg/d, eps = 0.88, mu = 0.5, with the Eq. 9 fit and the paper's curve."
-  [convergence]="Settling of each point's first run: z_global = 2 x (touching pairs) / N and mean KE per grain against time."
+  [convergence]="Settling of each point's first run against time: bulk z and bulk phi of every stored frame (measure --series; points, runs with run.frame_every > 0 only), z_global = 2 x (touching pairs) / N and mean KE per grain (lines, from /observables)."
 )
 for fig in 2 3 4 5 6 7 8 9 convergence; do
   case $fig in

@@ -89,6 +89,34 @@ struct RunResult {
 
 int default_rattler_min(double mu) { return mu > 0 ? 2 : 4; }
 
+constexpr const char* kBulkDefinition =
+    "grain centres more than bottom_margin above the highest bed-sphere top and more than top_margin below the free "
+    "surface (phi(height) falls below half its plateau, scanning down from the top)";
+
+json params_json(const SceneParams& P, const std::vector<std::int64_t>& seeds) {
+  json params;
+  params["kn"] = P.kn;
+  params["mu"] = P.mu;
+  params["restitution"] = P.restitution ? json(*P.restitution) : json(nullptr);
+  params["gamma_n"] = P.gamma_n;
+  params["phi_initial"] = P.phi_initial;
+  params["n"] = P.n;
+  params["cell"] = P.cell;
+  params["law"] = P.law;
+  params["seed"] = seeds;
+  return params;
+}
+
+// Contacts per grain (with grains and bed spheres) of the given list.
+std::vector<int> contact_counts(std::size_t n, const std::vector<Contact>& contacts) {
+  std::vector<int> count(n, 0);
+  for (const auto& c : contacts) {
+    if (c.i < static_cast<std::int64_t>(n)) ++count[static_cast<std::size_t>(c.i)];
+    if (c.j < static_cast<std::int64_t>(n)) ++count[static_cast<std::size_t>(c.j)];
+  }
+  return count;
+}
+
 std::string rattler_definition(const MeasureOptions& opt, double mu) {
   std::ostringstream s;
   if (opt.rattler_min_contacts) {
@@ -124,11 +152,7 @@ RunResult measure_one(const Packing& pk, const MeasureOptions& opt) {
   } else {
     contacts = contacts_from_positions(pk);
   }
-  std::vector<int> count(n, 0);
-  for (const auto& c : contacts) {
-    if (c.i < static_cast<std::int64_t>(n)) ++count[static_cast<std::size_t>(c.i)];
-    if (c.j < static_cast<std::int64_t>(n)) ++count[static_cast<std::size_t>(c.j)];
-  }
+  const std::vector<int> count = contact_counts(n, contacts);
 
   // z and P(z_i), all bulk grains counted.
   int zmax_seen = 12;
@@ -473,18 +497,9 @@ nlohmann::json measure_files(const std::vector<std::string>& paths, const Measur
   out["n_runs"] = runs.size();
   out["inputs"] = json::array();
   for (const auto& r : runs) out["inputs"].push_back({{"file", r.path}, {"sha256", r.sha256}});
-  json params;
-  params["kn"] = P.kn;
-  params["mu"] = P.mu;
-  params["restitution"] = P.restitution ? json(*P.restitution) : json(nullptr);
-  params["gamma_n"] = P.gamma_n;
-  params["phi_initial"] = P.phi_initial;
-  params["n"] = P.n;
-  params["cell"] = P.cell;
-  params["law"] = P.law;
-  params["seed"] = json::array();
-  for (const auto& r : runs) params["seed"].push_back(r.params.seed);
-  out["params"] = params;
+  std::vector<std::int64_t> seeds;
+  for (const auto& r : runs) seeds.push_back(r.params.seed);
+  out["params"] = params_json(P, seeds);
   out["contacts_source"] = opt.contacts == ContactSource::Pairs ? "/contacts/pairs" : "positions";
 
   // Pooled sums and blocks.
@@ -525,9 +540,7 @@ nlohmann::json measure_files(const std::vector<std::string>& paths, const Measur
   out["bulk_zmin"] = zmin_mean;
   out["bulk_zmax"] = zmax_mean;
   out["bulk_regions"] = regions;
-  out["bulk_definition"] = "grain centres more than bottom_margin above the highest bed-sphere top and more than "
-                           "top_margin below the free surface (phi(height) falls below half its plateau, scanning "
-                           "down from the top)";
+  out["bulk_definition"] = kBulkDefinition;
   out["bottom_margin"] = opt.bottom_margin;
   out["top_margin"] = opt.top_margin;
   out["z"] = csum / nb;
@@ -642,6 +655,79 @@ nlohmann::json measure_files(const std::vector<std::string>& paths, const Measur
     out["zeta_fraction_ge_099"] = nullptr;
     out["ft_over_fn"] = nullptr;
   }
+  return out;
+}
+
+nlohmann::json measure_series(const std::string& path, const MeasureOptions& opt) {
+  if (!(opt.profile_bin > 0)) throw InputError("--profile-bin must be positive");
+  if (!(opt.series_min_plateau >= 0 && opt.series_min_plateau < 1))
+    throw InputError("--series-min-plateau must be in [0, 1)");
+  std::vector<Frame> frames;
+  Packing pk = read_packing(path, &frames);
+  const std::size_t n = pk.n_grains();
+  const double area = pk.lx * pk.ly;
+  json out;
+  out["schema"] = "silbert-measure-series/1";
+  out["git_commit"] = build_info::git_commit;
+  out["input"] = {{"file", pk.path}, {"sha256", pk.sha256}};
+  out["params"] = params_json(pk.params, {pk.params.seed});
+  out["contacts_source"] = "positions";
+  out["bulk_definition"] = kBulkDefinition;
+  out["bottom_margin"] = opt.bottom_margin;
+  out["top_margin"] = opt.top_margin;
+  out["profile_bin"] = opt.profile_bin;
+  out["min_plateau_phi"] = opt.series_min_plateau;
+  out["n_frames"] = frames.size();
+  json rows = json::array();
+  std::size_t n_measurable = 0;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    pk.grains = frames[f].grains;
+    json row;
+    row["frame"] = f;
+    row["step"] = frames[f].step;
+    row["time"] = frames[f].time;
+    row["measurable"] = false;
+    row["reason"] = nullptr;
+    for (const char* k : {"z", "phi", "n_bulk", "bulk_zmin", "bulk_zmax", "surface", "plateau_phi"}) row[k] = nullptr;
+    BulkRegion B;
+    try {
+      B = find_bulk_region(pk, opt);
+    } catch (const InputError& e) {
+      // find_bulk_region's message starts with the file name, which the document already names.
+      std::string why = e.what();
+      if (why.rfind(pk.path + ": ", 0) == 0) why.erase(0, pk.path.size() + 2);
+      row["reason"] = why;
+      rows.push_back(row);
+      continue;
+    }
+    row["surface"] = B.surface;
+    row["plateau_phi"] = B.plateau;
+    if (B.plateau < opt.series_min_plateau) {
+      std::ostringstream s;
+      s << "dilute: profile plateau phi " << B.plateau << " below --series-min-plateau " << opt.series_min_plateau
+        << " (grains falling or thrown up: no settled packing between the margins)";
+      row["reason"] = s.str();
+      rows.push_back(row);
+      continue;
+    }
+    // The same sums, in the same order, as measure_files with --contacts positions on a single run.
+    const std::vector<int> count = contact_counts(n, contacts_from_positions(pk));
+    double contact_sum = 0, sphere_volume = 0;
+    for (auto g : B.grains) contact_sum += count[g];
+    for (std::size_t k = 0; k < n; ++k)
+      sphere_volume += sphere_slab_volume(pk.grains[k].z, 0.5 * pk.grain_diameter[k], B.zmin, B.zmax);
+    const double nb = static_cast<double>(B.grains.size());
+    row["measurable"] = true;
+    row["z"] = contact_sum / nb;
+    row["phi"] = sphere_volume / (area * (B.zmax - B.zmin));
+    row["n_bulk"] = B.grains.size();
+    row["bulk_zmin"] = B.zmin;
+    row["bulk_zmax"] = B.zmax;
+    ++n_measurable;
+    rows.push_back(row);
+  }
+  out["n_measurable"] = n_measurable;
+  out["frames"] = rows;
   return out;
 }
 

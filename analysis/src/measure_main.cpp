@@ -1,4 +1,5 @@
-// measure RUN.h5 [more.h5 ...] [-o OUT.json] [options]: see analysis/README.md.
+// measure RUN.h5 [more.h5 ...] [-o OUT.json] [options]
+// measure --series RUN.h5 [-o OUT.json] [options]: see README.md, section "analysis/".
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   std::string contacts = "pairs";
   int rattler_min = -1;
   double ftfn_max = -1;
+  bool series = false;
   MeasureOptions opt;
   app.add_option("inputs", inputs, "simulator output files (several: runs of one parameter point, pooled)")
       ->required();
@@ -35,6 +37,11 @@ int main(int argc, char** argv) {
   app.add_option("--zeta-bins", opt.zeta_bins, "bins of the zeta histogram on [0,1]")->capture_default_str();
   app.add_option("--ftfn-bins", opt.ftfn_bins, "bins of the F_t/F_n histogram")->capture_default_str();
   app.add_option("--ftfn-max", ftfn_max, "upper end of the F_t/F_n histogram (default min(mu, 1))");
+  app.add_flag("--series", series,
+               "bulk z and phi of every stored frame of ONE run (contacts recomputed from positions)");
+  app.add_option("--series-min-plateau", opt.series_min_plateau,
+                 "--series: frames whose phi(height) plateau is below this are a falling gas, not measured")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -46,8 +53,17 @@ int main(int argc, char** argv) {
   opt.contacts = contacts == "pairs" ? ContactSource::Pairs : ContactSource::Positions;
   if (rattler_min >= 0) opt.rattler_min_contacts = rattler_min;
   if (ftfn_max > 0) opt.ftfn_max = ftfn_max;
+  if (series && inputs.size() != 1) {
+    std::cerr << "measure: --series measures one run; " << inputs.size() << " files given\n";
+    return exit_bad_input;
+  }
+  if (series && app.count("--contacts") > 0 && contacts != "positions") {
+    std::cerr << "measure: --series recomputes contacts from each frame's positions (/contacts belongs to the last "
+                 "frame only); --contacts pairs does not apply\n";
+    return exit_bad_input;
+  }
   try {
-    const auto j = measure_files(inputs, opt);
+    const auto j = series ? measure_series(inputs[0], opt) : measure_files(inputs, opt);
     const std::string text = j.dump(1) + "\n";
     if (output.empty()) std::cout << text;
     else write_file_atomic(output, text);

@@ -208,7 +208,7 @@ SceneParams parse_scene(const std::string& toml_text, const std::string& where) 
   return p;
 }
 
-Packing read_packing(const std::string& path) {
+Packing read_packing(const std::string& path, std::vector<Frame>* frames) {
   // HDF5 prints its own error stack by default; we report one sentence instead.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
@@ -247,6 +247,28 @@ Packing read_packing(const std::string& path) {
       r.fail("grain " + std::to_string(k) + " has a non-finite position");
   }
   pk.grain_diameter = r.read<double>("/particles/grains/diameter", H5T_NATIVE_DOUBLE, {static_cast<long>(n)});
+  if (frames) {
+    std::vector<hsize_t> fsh;
+    const auto all = r.read<double>("/particles/grains/position/value", H5T_NATIVE_DOUBLE,
+                                    {-1, static_cast<long>(n), 3}, &fsh);
+    const long nf = static_cast<long>(fsh[0]);
+    const auto fstep = r.read<long long>("/particles/grains/position/step", H5T_NATIVE_LLONG, {nf});
+    const auto ftime = r.read<double>("/particles/grains/position/time", H5T_NATIVE_DOUBLE, {nf});
+    frames->assign(static_cast<std::size_t>(nf), Frame{});
+    for (std::size_t f = 0; f < static_cast<std::size_t>(nf); ++f) {
+      auto& fr = (*frames)[f];
+      fr.step = fstep[f];
+      fr.time = ftime[f];
+      if (!std::isfinite(fr.time)) r.fail("frame " + std::to_string(f) + " has a non-finite time");
+      fr.grains.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        const double* q = &all[3 * (f * n + k)];
+        if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])))
+          r.fail("grain " + std::to_string(k) + " has a non-finite position in frame " + std::to_string(f));
+        fr.grains[k] = {q[0], q[1], q[2]};
+      }
+    }
+  }
 
   std::vector<hsize_t> bsh;
   const auto bed = r.read<double>("/particles/bed/position", H5T_NATIVE_DOUBLE, {-1, 3}, &bsh);

@@ -9,7 +9,7 @@ add_executable(analysis_unit_tests test_geometry.cpp test_fit.cpp)
 target_link_libraries(analysis_unit_tests PRIVATE silbert_analysis_testutil GTest::gtest_main)
 gtest_discover_tests(analysis_unit_tests TEST_PREFIX "analysis." PROPERTIES LABELS unit)
 
-add_executable(analysis_integration_tests test_measure.cpp test_cli.cpp)
+add_executable(analysis_integration_tests test_measure.cpp test_cli.cpp test_series.cpp)
 target_link_libraries(analysis_integration_tests PRIVATE silbert_analysis_testutil GTest::gtest_main)
 # The CLI tests run the real programs; their paths are compiled in so the tests work from any directory.
 target_compile_definitions(analysis_integration_tests PRIVATE

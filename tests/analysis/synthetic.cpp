@@ -135,25 +135,35 @@ std::vector<PairContact> write(const std::string& path, const Spec& s) {
   doubles(box, "edges", {3}, {s.lx, s.ly, top});
   H5Gclose(box);
 
-  // Two frames: the first is a decoy (shifted up by 100 d) so that reading the wrong frame is caught.
-  std::vector<double> pos(2 * n * 3), zeros(2 * n * 3, 0.0);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double x = s.grains[k].x - s.lx * std::floor(s.grains[k].x / s.lx);
-    const double y = s.grains[k].y - s.ly * std::floor(s.grains[k].y / s.ly);
-    pos[3 * k] = x;
-    pos[3 * k + 1] = y;
-    pos[3 * k + 2] = s.grains[k].z + 100.0;
-    pos[3 * (n + k)] = x;
-    pos[3 * (n + k) + 1] = y;
-    pos[3 * (n + k) + 2] = s.grains[k].z;
+  // Frames: the earlier ones (default: a decoy shifted up by 100 d so that reading the wrong frame is caught), then
+  // the packing itself.
+  std::vector<std::vector<Vec3>> frames = s.earlier_frames;
+  if (frames.empty()) {
+    frames.push_back(s.grains);
+    for (auto& g : frames.back()) g.z += 100.0;
   }
-  const std::vector<long long> steps{0, 1000};
-  const std::vector<double> times{0.0, 0.11};
+  frames.push_back(s.grains);
+  const std::size_t nf = frames.size();
+  std::vector<double> pos(nf * n * 3), zeros(nf * n * 3, 0.0);
+  std::vector<long long> steps(nf);
+  std::vector<double> times(nf);
+  for (std::size_t fr = 0; fr < nf; ++fr) {
+    if (frames[fr].size() != n) throw std::runtime_error("synthetic writer: a frame with the wrong number of grains");
+    // Frame fr at step 1000 fr / (nf - 1), the last at step 1000 (the /contacts attrs), dt = 1.1e-4.
+    steps[fr] = static_cast<long long>(1000 * fr / (nf - 1));
+    times[fr] = 1.1e-4 * static_cast<double>(steps[fr]);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto& g = frames[fr][k];
+      pos[3 * (fr * n + k)] = g.x - s.lx * std::floor(g.x / s.lx);
+      pos[3 * (fr * n + k) + 1] = g.y - s.ly * std::floor(g.y / s.ly);
+      pos[3 * (fr * n + k) + 2] = g.z;
+    }
+  }
   auto series = [&](const char* name, const std::vector<double>& v) {
     const hid_t g = group(gr, name);
-    doubles(g, "value", {2, n, 3}, v);
-    int64s(g, "step", {2}, steps);
-    doubles(g, "time", {2}, times);
+    doubles(g, "value", {nf, n, 3}, v);
+    int64s(g, "step", {nf}, steps);
+    doubles(g, "time", {nf}, times);
     H5Gclose(g);
   };
   series("position", pos);
@@ -201,8 +211,8 @@ std::vector<PairContact> write(const std::string& path, const Spec& s) {
   const hid_t obs = group(f, "observables");
   const hid_t ke = group(obs, "kinetic_energy");
   doubles(ke, "value", {2}, {1.0, 1e-9});
-  int64s(ke, "step", {2}, steps);
-  doubles(ke, "time", {2}, times);
+  int64s(ke, "step", {2}, {0, 1000});
+  doubles(ke, "time", {2}, {0.0, 0.11});
   H5Gclose(ke);
   H5Gclose(obs);
 

@@ -26,6 +26,9 @@ struct Spec {
   std::string law = "hooke";
   // ζ of contact k (|F_t| = ζ μ F_n); default 0.5 for every contact.
   std::function<double(std::size_t)> zeta = [](std::size_t) { return 0.5; };
+  // Frames stored before the last one (the last frame is always `grains`). Empty: one decoy frame, the grains
+  // shifted up by 100 d, so that reading the wrong frame is caught. Each earlier frame holds one position per grain.
+  std::vector<std::vector<Vec3>> earlier_frames;
   // Corruptions for the error tests.
   std::string schema = "silbert-dem/1";
   bool h5md_group = true;

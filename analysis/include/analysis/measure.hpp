@@ -26,6 +26,8 @@ struct MeasureOptions {
   int zeta_bins = 50;
   int ftfn_bins = 50;
   std::optional<double> ftfn_max;  // default: min(μ, 1)
+  // measure_series: a frame whose profile plateau is below this is a falling gas, not a packing (not measured).
+  double series_min_plateau = 0.4;
 };
 
 struct BulkRegion {
@@ -50,5 +52,10 @@ std::vector<bool> find_rattlers(std::size_t n_grains, const std::vector<Contact>
 
 // The whole measurement, pooled over `paths` (files of one parameter point). Throws InputError on bad input.
 nlohmann::json measure_files(const std::vector<std::string>& paths, const MeasureOptions& opt);
+
+// Bulk z and φ of every stored frame of one run (schema silbert-measure-series/1): contacts recomputed from each
+// frame's positions, the bulk region located per frame. A frame without a bulk region or with a plateau below
+// opt.series_min_plateau is a row with "measurable": false, a reason and null z, φ. Throws InputError on bad input.
+nlohmann::json measure_series(const std::string& path, const MeasureOptions& opt);
 
 }  // namespace silbert::analysis

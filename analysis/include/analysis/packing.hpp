@@ -1,5 +1,6 @@
 #pragma once
-// A settled packing as read from the simulator's H5MD file (README "Output layout"), last frame only.
+// A settled packing as read from the simulator's H5MD file (README "Output layout"): the last frame, and on request
+// the positions of every stored frame (for `measure --series`).
 // Nothing here knows the simulator's internals: only the documented datasets and attributes are read.
 #include <array>
 #include <cstdint>
@@ -59,9 +60,17 @@ struct Packing {
   }
 };
 
+// One stored frame of /particles/grains/position: its step, time and grain positions.
+struct Frame {
+  std::int64_t step = 0;
+  double time = 0;
+  std::vector<Vec3> grains;
+};
+
 // Reads and validates a simulator output file. Throws InputError with one clear sentence naming the file and the
 // problem (not HDF5, truncated, missing group/dataset, other schema, inconsistent shapes, non-finite values).
-Packing read_packing(const std::string& path);
+// With `frames`, also reads every stored frame (value, step, time) in file order; the last equals Packing::grains.
+Packing read_packing(const std::string& path, std::vector<Frame>* frames = nullptr);
 
 // Parses the resolved scene TOML (exposed for tests). Missing keys take the simulator's documented defaults.
 SceneParams parse_scene(const std::string& toml_text, const std::string& where);
