@@ -43,7 +43,7 @@ BUNDLE=$PLAN/bundle.json
       j=$RUNS/$s/run.json
       if [ ! -s "$j" ] && [ -f "$RUNS/$s/out.h5" ] && [ -x "$BIN/h5tool" ]; then "$BIN/h5tool" info "$RUNS/$s/out.h5" >"$j" || true; fi
       if [ -s "$j" ]; then
-        runs="$runs$sep$(jq -c --arg s "$s" '{sha: $s, cpu: ((.wall_seconds // 0) * (.threads // 1)), done: true}' "$j")"
+        runs="$runs$sep$(jq -c --arg s "$s" '{sha: $s, cpu: ((.wall_seconds // 0) * (.threads // 1)), done: true, stop: (.stop_reason // null), steps: (.steps // null)}' "$j")"
       else
         runs="$runs$sep{\"sha\": \"$s\", \"cpu\": 0, \"done\": false}"
       fi
@@ -104,6 +104,13 @@ if [ $REPORT = 1 ]; then
     echo "Verdicts: $(jq -r '[.[] | .verdict] | group_by(.) | map("\(.[0]) \(length)") | join(", ")' "$RESULTS");"
     echo "CPU seconds = settle wall_seconds × threads summed over the runs a target uses (runs are shared between targets)."
     echo "Total CPU of the profile's finished runs: $(jq '[.points[].runs[]] | unique_by(.sha) | map(.cpu) | add // 0 | round' "$BUNDLE") s."
+    capped=$(jq -r '[.points[] | .series as $s | .x as $x | .runs[] | select(.stop == "max_steps")
+      | {sha, t: "\($s) x = \($x) (run \(.sha[0:8]), \(.steps) steps)"}] | group_by(.sha) | map(map(.t) | join(" = ")) | join("; ")' "$BUNDLE")
+    if [ -n "$capped" ]; then
+      echo "Runs stopped by run.max_steps before KE per grain fell below run.ke_stop (measured as they stand): $capped."
+    else
+      echo "Every finished run stopped at run.ke_stop."
+    fi
     echo
     echo "| verdict | target | published | measured ± err | tolerance | profile | CPU s | source | detail |"
     echo "|---|---|---|---|---|---|---|---|---|"
