@@ -164,7 +164,8 @@ todo_indices() {  # rows of MANIFEST that are failed, lost or pending and not qu
 # Steps to rest of one run: STEPS_LO..STEPS_HI (default 3e6..8e6, N = 20000 at k_n = 2e5) times
 # (k_n/2e5)^(1/4) (which gives the paper's (4-8)e7 at 2e9), capped at run.max_steps; scaled by (N/20000)^(1/3)
 # for smaller piles (crude: the fall and settling time grow with the pile height). Speed RATE particle-steps
-# per core-second (default 1.5e7, measured on one core of the development machine for dense piles), THREADS
+# per core-second (default 1.0e7: whole N = 2000 runs of the reduced profile averaged 1.44e7 on one core of the
+# development machine, falling stage included; the dense N = 20000 stage runs at 8e6 (make bench)), THREADS
 # cores per run at an assumed parallel efficiency EFF (0.8). A model, not a measurement.
 estimate() {
   local man=$1
@@ -174,7 +175,7 @@ estimate() {
         if (sec == "[packing]" && k == "n") n = v; if (sec == "[contact]" && k == "kn") kn = v
         if (sec == "[run]" && k == "max_steps") ms = v }
       END { print id, n, kn, ms }' "$scene"
-  done | awk -v lo="${STEPS_LO:-3e6}" -v hi="${STEPS_HI:-8e6}" -v rate="${RATE:-1.5e7}" -v th="${THREADS:-1}" -v eff="${EFF:-0.8}" '
+  done | awk -v lo="${STEPS_LO:-3e6}" -v hi="${STEPS_HI:-8e6}" -v rate="${RATE:-1.0e7}" -v th="${THREADS:-1}" -v eff="${EFF:-0.8}" '
     function steps(s0, n, kn, ms,   s) { s = s0 * (kn / 2e5) ^ 0.25 * (n < 20000 ? (n / 20000) ^ (1/3) : 1)
                                          return s > ms ? ms : s }
     { n = $2; kn = $3; ms = $4; a = steps(lo, n, kn, ms); b = steps(hi, n, kn, ms)
