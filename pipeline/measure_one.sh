@@ -1,6 +1,6 @@
 #!/bin/sh
 # measure_one.sh runs/points/<key> -- pools the runs listed in <key>/inputs (one per seed) with `measure`, then
-#   makes the settling series of the point's first run (below).
+#   makes the settling series of each of its runs (below).
 # measure_one.sh --series runs/<sha> -- `measure --series` of one run: runs/<sha>/series.json (bulk z and phi of
 #   every stored frame, for the convergence figure) when its out.h5 holds more than 2 frames and series.json is
 #   missing or older than out.h5; otherwise nothing. A failure is reported and leaves no series.json, but does
@@ -41,5 +41,5 @@ if ! "$BIN/measure" $(cat "$dir/inputs") -o "$dir/measure.json.tmp" ${MEASURE_OP
 fi
 mv -f "$dir/measure.json.tmp" "$dir/measure.json"
 echo "[measure] $dir: z = $(jq -r '"\(.z) ± \(.z_err), phi = \(.phi) ± \(.phi_err), n_bulk = \(.n_bulk)"' "$dir/measure.json")"
-first=$(head -n1 "$dir/inputs")
-"$0" --series "$(dirname "$first")"
+# every run of the point gets its settling series (the convergence figure draws the first run of each point)
+for f in $(cat "$dir/inputs"); do "$0" --series "$(dirname "$f")"; done
