@@ -30,7 +30,7 @@ while IFS=$'\t' read -r S x key _ shas ov; do
   s1=${shas%%,*}
   n=$(sed -n 's/^n *= *//p' "$RUNS/$s1/scene.toml" | head -1)
   cell=$(sed -n 's/^cell *= *//p' "$RUNS/$s1/scene.toml" | head -1 | tr -d ' []' | sed 's/\.0//g; s/,/x/')
-  ke=$(sed -n 's/^ke_stop *= *//p' "$RUNS/$s1/scene.toml" | head -1)
+  ke=$(sed -n 's/^ke_stop *= *//p' "$RUNS/$s1/scene.toml" | head -1 | awk '{printf "%g", $1}')
   jq -r --arg S "$S" --arg x "$x" --arg n "$n" --arg cell "$cell" --arg ke "$ke" --argjson cpu "$cpu" '
     (if .params.mu == 0 then {z: 6.144, phi: 0.640} else {z: 4.90, phi: 0.610} end) as $p
     | "\($S) \($x) \($n) \($cell) \($ke) \($cpu) \(.z) \(.z_err) \((.z - $p.z) | fabs) \(.phi) \(.phi_err) \((.phi - $p.phi) | fabs) \(.params.mu)"' "$m" >>"$dat"
