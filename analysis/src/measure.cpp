@@ -117,6 +117,14 @@ std::vector<int> contact_counts(std::size_t n, const std::vector<Contact>& conta
   return count;
 }
 
+// Exact volume of all grains inside the slab [zmin, zmax] (spherical caps), in file order.
+double grain_volume_in_slab(const Packing& pk, double zmin, double zmax) {
+  double v = 0;
+  for (std::size_t k = 0; k < pk.n_grains(); ++k)
+    v += sphere_slab_volume(pk.grains[k].z, 0.5 * pk.grain_diameter[k], zmin, zmax);
+  return v;
+}
+
 std::string rattler_definition(const MeasureOptions& opt, double mu) {
   std::ostringstream s;
   if (opt.rattler_min_contacts) {
@@ -164,8 +172,7 @@ RunResult measure_one(const Packing& pk, const MeasureOptions& opt) {
   }
 
   // φ in the bulk slab from exact cap volumes of every grain that reaches into it.
-  for (std::size_t k = 0; k < n; ++k)
-    R.sphere_volume += sphere_slab_volume(pk.grains[k].z, 0.5 * pk.grain_diameter[k], B.zmin, B.zmax);
+  R.sphere_volume = grain_volume_in_slab(pk, B.zmin, B.zmax);
   R.slab_volume = area * (B.zmax - B.zmin);
   R.density = static_cast<double>(B.grains.size()) / R.slab_volume;
 
@@ -712,10 +719,9 @@ nlohmann::json measure_series(const std::string& path, const MeasureOptions& opt
     }
     // The same sums, in the same order, as measure_files with --contacts positions on a single run.
     const std::vector<int> count = contact_counts(n, contacts_from_positions(pk));
-    double contact_sum = 0, sphere_volume = 0;
+    double contact_sum = 0;
     for (auto g : B.grains) contact_sum += count[g];
-    for (std::size_t k = 0; k < n; ++k)
-      sphere_volume += sphere_slab_volume(pk.grains[k].z, 0.5 * pk.grain_diameter[k], B.zmin, B.zmax);
+    const double sphere_volume = grain_volume_in_slab(pk, B.zmin, B.zmax);
     const double nb = static_cast<double>(B.grains.size());
     row["measurable"] = true;
     row["z"] = contact_sum / nb;

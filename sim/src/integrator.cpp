@@ -262,11 +262,11 @@ class SimulationImpl final : public Simulation {
       const auto cx = static_cast<std::uint64_t>(std::min(nx - 1, std::max(0, static_cast<int>(x / (b.lx / nx)))));
       const auto cy = static_cast<std::uint64_t>(std::min(ny - 1, std::max(0, static_cast<int>(y / (b.ly / ny)))));
       const auto cz = static_cast<std::uint64_t>(std::min(1e9, std::max(0.0, (p.z - zmin) / h)));
-      key[i] = ((cz * static_cast<std::uint64_t>(ny) + cy) * static_cast<std::uint64_t>(nx) + cx) << 24 |
-               (i & 0xFFFFFF);  // ties by slot: a total order, so the sort is deterministic
+      key[i] = (cz * static_cast<std::uint64_t>(ny) + cy) * static_cast<std::uint64_t>(nx) + cx;
     }
     std::vector<std::uint32_t> order(n_);  // new slot → old slot
     for (std::size_t i = 0; i < n_; ++i) order[i] = static_cast<std::uint32_t>(i);
+    // Ties (same cell) by old slot: a total order, so the sort is deterministic.
     std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) {
       return key[a] != key[c] ? key[a] < key[c] : a < c;
     });

@@ -3,9 +3,11 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -294,6 +296,21 @@ std::string temp_path(const std::string& stem) {
   const auto& dir = scratch.dir;
   std::filesystem::create_directories(dir);
   return (dir / (stem + "_" + std::to_string(counter++))).string();
+}
+
+double phi_by_quadrature(const std::vector<Vec3>& g, double area, double a, double b) {
+  double v = 0;
+  for (const auto& p : g) {
+    const double lo = std::max(a, p.z - 0.5), hi = std::min(b, p.z + 0.5);
+    if (hi <= lo) continue;
+    const int n = 100;
+    const double h = (hi - lo) / n;
+    auto A = [&](double z) { return std::numbers::pi * std::max(0.0, 0.25 - (z - p.z) * (z - p.z)); };
+    double s = A(lo) + A(hi);
+    for (int k = 1; k < n; ++k) s += (k % 2 ? 4 : 2) * A(lo + k * h);
+    v += s * h / 3;
+  }
+  return v / (area * (b - a));
 }
 
 }  // namespace synth

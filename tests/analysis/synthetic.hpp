@@ -57,6 +57,10 @@ std::vector<Vec3> square_bed(double lx, double ly, double a, double z);
 // Uniform random points (an ideal gas: spheres may overlap) in [0,lx)×[0,ly)×[z0,z1).
 std::vector<Vec3> ideal_gas(std::size_t n, double lx, double ly, double z0, double z1, std::mt19937_64& rng);
 
+// Independent reference for φ in the slab [a, b] of a cell of the given area: Simpson quadrature of each
+// sphere's (d = 1) cross-section, not the library's cap formula.
+double phi_by_quadrature(const std::vector<Vec3>& g, double area, double a, double b);
+
 // A unique scratch path under the system temporary directory.
 std::string temp_path(const std::string& stem);
 

@@ -17,21 +17,6 @@ constexpr double pi = std::numbers::pi;
 
 namespace {
 
-// Independent reference for φ in [a, b]: Simpson quadrature of each sphere's cross-section.
-double phi_by_quadrature(const std::vector<synth::Vec3>& g, double area, double a, double b) {
-  double v = 0;
-  for (const auto& p : g) {
-    const double lo = std::max(a, p.z - 0.5), hi = std::min(b, p.z + 0.5);
-    if (hi <= lo) continue;
-    const int n = 100;
-    const double h = (hi - lo) / n;
-    auto A = [&](double z) { return pi * std::max(0.0, 0.25 - (z - p.z) * (z - p.z)); };
-    double s = A(lo) + A(hi);
-    for (int k = 1; k < n; ++k) s += (k % 2 ? 4 : 2) * A(lo + k * h);
-    v += s * h / 3;
-  }
-  return v / (area * (b - a));
-}
 
 // FCC with nearest-neighbour distance a = 1 − 1e-3; its lowest layer is the (frozen) bed.
 synth::Spec fcc_spec(int layers, double mu, std::int64_t seed = 1) {
@@ -81,7 +66,7 @@ TEST(MeasureFcc, CoordinationPackingFractionAndPeaks) {
   EXPECT_NEAR(j["bulk_zmax"].get<double>(), top_layer + 0.5 - 3.0, 0.3);
   // φ: exact for the slab used, and close to the compressed lattice value π/(3√2)/a³.
   const double zmin = j["bulk_zmin"], zmax = j["bulk_zmax"];
-  EXPECT_NEAR(j["phi"].get<double>(), phi_by_quadrature(spec.grains, spec.lx * spec.ly, zmin, zmax), 1e-10);
+  EXPECT_NEAR(j["phi"].get<double>(), synth::phi_by_quadrature(spec.grains, spec.lx * spec.ly, zmin, zmax), 1e-10);
   EXPECT_NEAR(j["phi"].get<double>(), pi / (3 * std::sqrt(2.0)) / std::pow(0.999, 3), 0.01);
   // g(r): peaks at a√1, a√2, a√3, a√4, nothing between the first two shells.
   const auto& r = j["gr_linear"]["r"];
@@ -164,7 +149,7 @@ TEST(MeasureSimpleCubic, SixContactsAndPiOverSix) {
     EXPECT_DOUBLE_EQ(j["z"].get<double>(), 6.0);
     EXPECT_DOUBLE_EQ(j["z_no_rattlers"].get<double>(), 6.0);
     EXPECT_EQ(j["rattler_min_contacts"].get<int>(), 4);  // frictionless default d+1
-    EXPECT_NEAR(j["phi"].get<double>(), phi_by_quadrature(s.grains, lx * lx, j["bulk_zmin"], j["bulk_zmax"]), 1e-10);
+    EXPECT_NEAR(j["phi"].get<double>(), synth::phi_by_quadrature(s.grains, lx * lx, j["bulk_zmin"], j["bulk_zmax"]), 1e-10);
     EXPECT_NEAR(j["phi"].get<double>(), pi / 6 / std::pow(0.999, 3), 0.01);
     EXPECT_TRUE(j["zeta"].is_null());
     EXPECT_TRUE(j["ft_over_fn"].is_null());
@@ -228,7 +213,7 @@ TEST(MeasureSlab, BoundariesCuttingSpheresGiveExactPhi) {
   ASSERT_GT(cut_lo, 5);
   ASSERT_GT(cut_hi, 5);
   EXPECT_NEAR(a, 0.3 + 3.37, 1e-12);
-  EXPECT_NEAR(j["phi"].get<double>(), phi_by_quadrature(s.grains, 64, a, b), 1e-10);
+  EXPECT_NEAR(j["phi"].get<double>(), synth::phi_by_quadrature(s.grains, 64, a, b), 1e-10);
   // The profile integrates to the total grain volume.
   double v = 0;
   for (const auto& p : j["phi_profile"]["phi"]) v += p.get<double>() * 64 * j["phi_profile"]["bin_width"].get<double>();

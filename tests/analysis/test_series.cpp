@@ -27,21 +27,6 @@ constexpr double pi = std::numbers::pi;
 constexpr int kSide = 8, kLayers = 20;  // grains: 20 layers of 8 × 8; the bed is one more layer below them
 constexpr double kA = 0.999;            // in-plane spacing (compressed by 1e-3: every neighbour touches)
 
-// Simpson quadrature of each sphere's cross-section in [a, b]: independent of the library's cap formula.
-double phi_by_quadrature(const std::vector<synth::Vec3>& g, double area, double a, double b) {
-  double v = 0;
-  for (const auto& p : g) {
-    const double lo = std::max(a, p.z - 0.5), hi = std::min(b, p.z + 0.5);
-    if (hi <= lo) continue;
-    const int n = 100;
-    const double h = (hi - lo) / n;
-    auto A = [&](double z) { return pi * std::max(0.0, 0.25 - (z - p.z) * (z - p.z)); };
-    double s = A(lo) + A(hi);
-    for (int k = 1; k < n; ++k) s += (k % 2 ? 4 : 2) * A(lo + k * h);
-    v += s * h / 3;
-  }
-  return v / (area * (b - a));
-}
 
 struct ThreeFrames {
   synth::Spec spec;
@@ -126,7 +111,7 @@ TEST(MeasureSeries, GasThenLatticesGiveKnownZAndPhiPerFrame) {
   EXPECT_DOUBLE_EQ(f[1]["z"].get<double>(), 4.0);
   const double area = t.spec.lx * t.spec.ly;
   EXPECT_NEAR(f[1]["phi"].get<double>(),
-              phi_by_quadrature(t.loose, area, f[1]["bulk_zmin"].get<double>(), f[1]["bulk_zmax"].get<double>()), 1e-10);
+              synth::phi_by_quadrature(t.loose, area, f[1]["bulk_zmin"].get<double>(), f[1]["bulk_zmax"].get<double>()), 1e-10);
   EXPECT_NEAR(f[1]["phi"].get<double>(), pi / 6 / (kA * kA * 1.05), 0.02);
   EXPECT_NEAR(f[1]["bulk_zmin"].get<double>(), 1.0 + 4.0, 1e-12);  // bed top + bottom margin in every frame
 
@@ -134,7 +119,7 @@ TEST(MeasureSeries, GasThenLatticesGiveKnownZAndPhiPerFrame) {
   ASSERT_TRUE(f[2]["measurable"].get<bool>()) << f[2];
   EXPECT_DOUBLE_EQ(f[2]["z"].get<double>(), 6.0);
   EXPECT_NEAR(f[2]["phi"].get<double>(),
-              phi_by_quadrature(t.spec.grains, area, f[2]["bulk_zmin"].get<double>(), f[2]["bulk_zmax"].get<double>()),
+              synth::phi_by_quadrature(t.spec.grains, area, f[2]["bulk_zmin"].get<double>(), f[2]["bulk_zmax"].get<double>()),
               1e-10);
   EXPECT_NEAR(f[2]["phi"].get<double>(), pi / 6 / std::pow(kA, 3), 0.01);
   EXPECT_LT(f[2]["surface"].get<double>(), f[1]["surface"].get<double>() - 0.5);

@@ -215,11 +215,7 @@ TEST(Oblique, CoulombLimitHoldsAtEveryStep) {
 // touch it.
 TEST(Oblique, StickingContactKeepsHistoryAcrossRebuilds) {
   const Scene sc = test::scene_with(2e5, 0.88, 10.0);
-  State s;
-  s.box = Box{10, 10};
-  s.n = 2;
-  s.pos = {{4.496, 5.0, 5}, {5.504, 5.0, 5}};
-  s.vel = {{0.5, 0.05, 0}, {-0.5, 0, 0}};
+  const State s = test::two_grains({4.496, 5.0, 5}, {0.5, 0.05, 0}, {5.504, 5.0, 5}, {-0.5, 0, 0});
   auto sim = make_simulation(sc, s, SimOptions{0.0, false});
   double last = 0;
   int grew = 0, steps_in = 0;

@@ -49,11 +49,7 @@ TEST(EnergyAudit, ResidualIsSecondOrderInTheStep) {
 TEST(EnergyAudit, BinaryCollisionBalances) {
   for (double eps : {0.26, 0.88}) {
     const Scene sc = test::scene_with(2e5, eps, 0.5);
-    State s;
-    s.box = Box{10, 10};
-    s.n = 2;
-    s.pos = {{4.495, 5.0, 5}, {5.505, 5.05, 5}};
-    s.vel = {{0.5, 0.2, 0}, {-0.5, 0, 0.1}};
+    const State s = test::two_grains({4.495, 5.0, 5}, {0.5, 0.2, 0}, {5.505, 5.05, 5}, {-0.5, 0, 0.1});
     auto sim = make_simulation(sc, s, SimOptions{0.0, false});
     auto rec = begin_run(*sim);
     for (int k = 0; k < 3000; ++k) sim->step();

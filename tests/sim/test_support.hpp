@@ -26,6 +26,16 @@ inline Scene scene_with(double kn, double eps, double mu, double dt_factor = 0.0
   return s;
 }
 
+// Two free grains in the 10 d × 10 d cell of scene_with(): positions and velocities of grains 0 and 1.
+inline State two_grains(Vec3 p0, Vec3 v0, Vec3 p1, Vec3 v1) {
+  State s;
+  s.box = Box{10, 10};
+  s.n = 2;
+  s.pos = {p0, p1};
+  s.vel = {v0, v1};
+  return s;
+}
+
 inline std::string bin_dir() { return SILBERT_BIN_DIR; }
 
 }  // namespace dem::test
