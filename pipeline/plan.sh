@@ -96,7 +96,7 @@ emit_fit() {  # emit_fit SERIES KIND OPTS POINTKEY...
   if [ -z "${POINT_SEEN[fit$fkey]:-}" ]; then
     POINT_SEEN[fit$fkey]=1
     {
-      echo "$RUNS/fits/$fkey/fit.json:$deps $RUNS/fits/$fkey/inputs"
+      echo "$RUNS/fits/$fkey/fit.json:$deps $RUNS/fits/$fkey/inputs \$(BIN)/fit"
       echo "	@\$(PIPE)/fit_one.sh $kind \$@ '$opts' $RUNS/fits/$fkey/inputs"
     } >>"$MK"
     ALL_FITS+=("$RUNS/fits/$fkey/fit.json")
@@ -154,9 +154,11 @@ while IFS= read -r line || [ -n "$line" ]; do
           POINT_SEEN[$pkey]=1
           deps=$(echo "$sorted" | sed "s|^|$RUNS/|; s|\$|/out.h5|" | tr '\n' ' ')
           {
-            echo "$pdir/measure.json: $deps $pdir/inputs"
+            # measurements and fits depend on their programs (a new analysis is re-applied to the cached runs);
+            # the runs themselves do not depend on `settle` (they are the expensive part, keyed by their scene)
+            echo "$pdir/measure.json: $deps $pdir/inputs \$(BIN)/measure"
             echo "	@\$(PIPE)/measure_one.sh $pdir"
-            echo "$pdir/fit_rdf.json: $pdir/measure.json"
+            echo "$pdir/fit_rdf.json: $pdir/measure.json \$(BIN)/fit"
             echo "	@\$(PIPE)/fit_one.sh rdf \$@ '\$(RDF_WINDOW)' $pdir/measure.json"
           } >>"$MK"
           ALL_MEAS+=("$pdir/measure.json")

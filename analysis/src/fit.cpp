@@ -248,6 +248,84 @@ FitResult fit_rdf(const FitData& all, double lo, double hi, const FitOptions& op
   return run_fit("rdf", {"alpha", "prefactor"}, model, d, {-c1, std::exp(c0)}, {false, false}, opt);
 }
 
+FitResult fit_rdf_poisson(const RdfBins& all, double lo, double hi, const FitOptions& opt) {
+  if (!(lo > 0) || !(hi > lo)) throw InputError("rdf: the window must satisfy 0 < lo < hi");
+  if (opt.unit_weights) throw InputError("rdf: --unit-weights does not apply to the Poisson fit (use --method gauss)");
+  const std::size_t nb = all.x.size();
+  if (all.count.size() != nb || all.pairs.size() != nb || all.norm.size() != nb)
+    throw InputError("rdf: x, count, pairs, norm differ in length");
+  std::vector<double> x, n, norm;
+  double sum_count = 0, sum_pairs = 0;
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (!(all.x[k] >= lo && all.x[k] <= hi)) continue;
+    if (!(all.norm[k] > 0) || !std::isfinite(all.norm[k]) || !(all.pairs[k] >= 0) || !(all.count[k] >= all.pairs[k]))
+      throw InputError("rdf: bin at x = " + std::to_string(all.x[k]) + " has no valid count, pairs and norm");
+    x.push_back(all.x[k]);
+    n.push_back(all.pairs[k]);
+    norm.push_back(all.norm[k]);
+    sum_count += all.count[k];
+    sum_pairs += all.pairs[k];
+  }
+  if (x.size() < 3) throw InputError("rdf: too few bins in the window: " + std::to_string(x.size()) + " (need 3)");
+  if (!(sum_pairs > 0)) throw InputError("rdf: no pairs in the window");
+  const double kappa = sum_count / sum_pairs;  // counts per distinct pair, 1 … 2
+  // In units of g: y_k = κ n_k / norm_k, whose Poisson variance is g_model(x_k) · s_k with s_k = κ / norm_k.
+  FitData d;
+  std::vector<double> s(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    s[k] = kappa / norm[k];
+    d.x.push_back(x[k]);
+    d.y.push_back(n[k] * s[k]);
+  }
+  // Start: the straight line through log g of the non-empty bins, weighted by their counts; the prefactor from
+  // Σ μ_k = Σ n_k (the likelihood's stationarity in the prefactor).
+  std::vector<double> u, ly, w;
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (n[k] > 0) {
+      u.push_back(std::log(x[k]));
+      ly.push_back(std::log(d.y[k]));
+      w.push_back(n[k]);
+    }
+  double c0 = 0, c1 = -0.5;
+  if (u.size() < 2 || !std::isfinite(linear2(u, ly, w, c0, c1))) c1 = -0.5;
+  double alpha = -c1, pref = 0, expected = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) expected += std::pow(x[k], -alpha) / s[k];
+  pref = sum_pairs / expected;
+  const ModelFn model = [](double xv, const std::vector<double>& p, std::vector<double>* g) {
+    const double v = p[1] * std::pow(xv, -p[0]);
+    if (g) {
+      (*g)[0] = -v * std::log(xv);
+      (*g)[1] = std::pow(xv, -p[0]);
+    }
+    return v;
+  };
+  FitResult r;
+  bool converged = false;
+  int iterations = 0;
+  for (int round = 0; round < 100 && !converged; ++round) {
+    d.sigma.assign(x.size(), 0);
+    for (std::size_t k = 0; k < x.size(); ++k) d.sigma[k] = std::sqrt(pref * std::pow(x[k], -alpha) * s[k]);
+    r = run_fit("rdf", {"alpha", "prefactor"}, model, d, {alpha, pref}, {false, false}, opt);
+    iterations += r.iterations;
+    converged = std::abs(r.values[0] - alpha) <= 1e-10 * (1 + std::abs(alpha)) &&
+                std::abs(r.values[1] - pref) <= 1e-10 * std::abs(pref);
+    alpha = r.values[0];
+    pref = r.values[1];
+    if (!(pref > 0)) throw FitError("rdf: the prefactor became non-positive");
+  }
+  if (!converged) throw FitError("rdf: the Poisson reweighting did not converge in 100 rounds");
+  r.iterations = iterations;
+  r.method = "Poisson maximum likelihood on distinct-pair counts (iteratively reweighted GSL gsl_multifit_nlinear, "
+             "weights from the model)";
+  double dev = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double mu = pref * std::pow(x[k], -alpha) / s[k];
+    dev += 2 * (mu - n[k] + (n[k] > 0 ? n[k] * std::log(n[k] / mu) : 0.0));
+  }
+  r.deviance = dev;
+  return r;
+}
+
 FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, const FitOptions& opt) {
   const std::size_t nfree = fix_exponent ? 2 : 3;
   check_data(d, nfree, opt, "stiffness");
@@ -354,7 +432,9 @@ nlohmann::json fit_to_json(const FitResult& r, const nlohmann::json& range, cons
   out["dof"] = r.dof;
   out["iterations"] = r.iterations;
   out["errors_scaled_by_chi2_dof"] = r.errors_scaled;
-  out["method"] = "GSL gsl_multifit_nlinear, trust region Levenberg-Marquardt, weights 1/sigma^2";
+  out["method"] =
+      r.method.empty() ? "GSL gsl_multifit_nlinear, trust region Levenberg-Marquardt, weights 1/sigma^2" : r.method;
+  if (std::isfinite(r.deviance)) out["poisson_deviance"] = r.deviance;
   out["range"] = range;
   out["inputs"] = inputs;
   out["git_commit"] = build_info::git_commit;

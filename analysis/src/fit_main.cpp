@@ -56,6 +56,12 @@ int main(int argc, char** argv) {
   auto* rdf = app.add_subcommand("rdf", "Eq. 6: g = prefactor ((r-d)/d)^-alpha on gr_log of one measure output");
   rdf->add_option("input", rdf_in, "measure JSON")->required();
   rdf->add_option("--window", window, "fit range of (r-d)/d: LO HI")->expected(2)->capture_default_str();
+  std::string method = "poisson";
+  rdf->add_option("--method", method,
+                  "poisson: maximum likelihood on the pair counts (empty bins included); gauss: least squares with "
+                  "sigma = g_err (biased on sparse bins)")
+      ->check(CLI::IsMember({"poisson", "gauss"}))
+      ->capture_default_str();
   common(rdf);
   std::vector<std::string> st_in;
   double fix_exp = -1;
@@ -83,15 +89,33 @@ int main(int argc, char** argv) {
       const json m = load_measure(rdf_in);
       inputs.push_back({{"file", rdf_in}, {"sha256", sha256_file(rdf_in)}});
       if (!m.contains("gr_log") || !m["gr_log"].is_object()) throw InputError(rdf_in + ": missing gr_log");
-      FitData d;
       const auto& g = m["gr_log"];
-      for (std::size_t k = 0; k < g.at("x").size(); ++k) {
-        if (!g["g"][k].is_number() || !g["g_err"][k].is_number()) continue;
-        d.x.push_back(g["x"][k].get<double>());
-        d.y.push_back(g["g"][k].get<double>());
-        d.sigma.push_back(g["g_err"][k].get<double>());
+      if (!g.contains("x") || !g["x"].is_array()) throw InputError(rdf_in + ": missing gr_log.x");
+      if (method == "gauss") {
+        FitData d;
+        for (std::size_t k = 0; k < g.at("x").size(); ++k) {
+          if (!g["g"][k].is_number() || !g["g_err"][k].is_number()) continue;
+          d.x.push_back(g["x"][k].get<double>());
+          d.y.push_back(g["g"][k].get<double>());
+          d.sigma.push_back(g["g_err"][k].get<double>());
+        }
+        r = fit_rdf(d, window[0], window[1], opt);
+      } else {
+        for (const char* key : {"count", "pairs", "norm"})
+          if (!g.contains(key) || !g[key].is_array() || g[key].size() != g["x"].size())
+            throw InputError(rdf_in + ": gr_log." + key +
+                             " missing or of the wrong length (measure outputs before the Poisson fit lack "
+                             "gr_log.pairs and gr_log.norm: re-run measure, or use --method gauss)");
+        RdfBins b;
+        for (std::size_t k = 0; k < g["x"].size(); ++k) {
+          if (!g["x"][k].is_number() || !g["norm"][k].is_number()) continue;
+          b.x.push_back(g["x"][k].get<double>());
+          b.count.push_back(g["count"][k].get<double>());
+          b.pairs.push_back(g["pairs"][k].get<double>());
+          b.norm.push_back(g["norm"][k].get<double>());
+        }
+        r = fit_rdf_poisson(b, window[0], window[1], opt);
       }
-      r = fit_rdf(d, window[0], window[1], opt);
       range = {{"variable", "(r-d)/d"}, {"min", window[0]}, {"max", window[1]}, {"n_points", r.dof + 2}};
     } else {
       const bool stiff = static_cast<bool>(*st);

@@ -329,6 +329,10 @@ json histogram_g(const Histogram& h, const std::vector<double>& xs, const char* 
   out["g"] = g;
   out["g_err"] = e;
   out["count"] = h.count;
+  // Distinct pairs (the Poisson variable) and the ideal-gas normalisation, so that a fit can use the counts:
+  // g = count / norm, and count ≥ pairs because a pair of two bulk grains is counted from both ends.
+  out["pairs"] = h.unique;
+  out["norm"] = h.norm;
   return out;
 }
 

@@ -238,10 +238,39 @@ TEST(CliFit, PhiInitialAndRdfThroughTheProgram) {
   m["gr_log"] = {{"x", x}, {"g", g}, {"g_err", e}};
   const auto mp = synth::temp_path("m_rdf") + ".json";
   std::ofstream(mp) << m.dump();
+  // Without pair counts the default Poisson fit refuses, naming the missing key; --method gauss uses g_err.
   r = run(SILBERT_FIT_EXE, "rdf '" + mp + "' --window 1e-4 1e-2 -o '" + out + "'");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("gr_log.count"), std::string::npos) << r.err;
+  r = run(SILBERT_FIT_EXE, "rdf '" + mp + "' --method gauss --window 1e-4 1e-2 -o '" + out + "'");
   ASSERT_EQ(r.rc, 0) << r.err;
   j = load(out);
   EXPECT_LE(std::abs(j["parameters"]["alpha"].get<double>() - 0.52), 3 * j["errors"]["alpha"].get<double>());
   EXPECT_EQ(j["range"]["n_points"].get<int>(), 20);
   EXPECT_DOUBLE_EQ(j["range"]["min"].get<double>(), 1e-4);
+
+  // Poisson (default): sparse counts with empty bins in the window, as measure writes them.
+  json cnt = json::array(), prs = json::array(), nrm = json::array();
+  for (int k = 0; k < 70; ++k) {
+    const double xv = x[k].get<double>();
+    const double norm = 4000.0 * xv;  // shell volume ∝ bin width ∝ x on log bins: ~10–260 pairs per bin
+    std::poisson_distribution<int> pois(0.3 * std::pow(xv, -0.52) * norm / 1.5);
+    const int n = pois(rng);
+    prs.push_back(n);
+    cnt.push_back(1.5 * n);
+    nrm.push_back(norm);
+  }
+  m["gr_log"]["count"] = cnt;
+  m["gr_log"]["pairs"] = prs;
+  m["gr_log"]["norm"] = nrm;
+  std::ofstream(mp) << m.dump();
+  r = run(SILBERT_FIT_EXE, "rdf '" + mp + "' --window 1e-4 1e-1 -o '" + out + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  j = load(out);
+  EXPECT_LE(std::abs(j["parameters"]["alpha"].get<double>() - 0.52), 3 * j["errors"]["alpha"].get<double>());
+  EXPECT_EQ(j["range"]["n_points"].get<int>(), 30);
+  EXPECT_NE(j["method"].get<std::string>().find("Poisson"), std::string::npos);
+  EXPECT_TRUE(j.contains("poisson_deviance"));
+  r = run(SILBERT_FIT_EXE, "rdf '" + mp + "' --unit-weights -o '" + out + "'");
+  EXPECT_EQ(r.rc, 2) << r.err;
 }

@@ -147,3 +147,130 @@ TEST(FitErrors, MissingErrorBarsNeedUnitWeights) {
   EXPECT_TRUE(r.errors_scaled);
   EXPECT_GT(r.errors[0], 0.0);
 }
+
+namespace {
+
+// Log bins 1e-4 … 1e-2, ten per decade, with a planted g = pref x^−α and shell normalisation ∝ x: the expected
+// number of distinct pairs runs from ~`lambda_lo` in the first bin up, as in a single N = 2000 pile.
+struct PoissonPlant {
+  std::vector<double> x, norm, lambda;
+  double kappa = 1.7;  // counts per distinct pair
+};
+PoissonPlant poisson_plant(double alpha, double pref, double lambda_lo) {
+  PoissonPlant p;
+  const double x0 = 1e-4 * std::pow(10.0, 0.05);
+  const double norm0 = lambda_lo * p.kappa / (pref * std::pow(x0, -alpha));
+  for (int k = 0; k < 20; ++k) {
+    const double x = 1e-4 * std::pow(10.0, (k + 0.5) / 10.0);
+    p.x.push_back(x);
+    p.norm.push_back(norm0 * x / x0);
+    p.lambda.push_back(pref * std::pow(x, -alpha) * p.norm.back() / p.kappa);
+  }
+  return p;
+}
+RdfBins draw(const PoissonPlant& p, std::mt19937_64& rng) {
+  RdfBins b{p.x, {}, {}, p.norm};
+  for (double l : p.lambda) {
+    std::poisson_distribution<int> pois(l);
+    const double n = pois(rng);
+    b.pairs.push_back(n);
+    b.count.push_back(p.kappa * n);
+  }
+  return b;
+}
+double log_likelihood(const RdfBins& b, double kappa, double alpha, double pref) {
+  double ll = 0;
+  for (std::size_t k = 0; k < b.x.size(); ++k) {
+    const double mu = pref * std::pow(b.x[k], -alpha) * b.norm[k] / kappa;
+    ll += b.pairs[k] * std::log(mu) - mu;
+  }
+  return ll;
+}
+
+}  // namespace
+
+TEST(FitRdfPoisson, UnbiasedAndCalibratedOnSparseBinsWhereTheGaussFitIsNot) {
+  const double alpha = 0.5, pref = 0.3;
+  const auto p = poisson_plant(alpha, pref, 4.0);  // 4 … 40 expected pairs per bin, ~320 in all
+  std::mt19937_64 rng(7);
+  const int draws = 400;
+  std::vector<double> est, est_gauss;
+  double mean_err = 0;
+  int inside = 0;
+  for (int t = 0; t < draws; ++t) {
+    const RdfBins b = draw(p, rng);
+    const FitResult r = fit_rdf_poisson(b, 1e-4, 1e-2);
+    EXPECT_EQ(r.dof, 18);
+    est.push_back(r.values[0]);
+    mean_err += r.errors[0] / draws;
+    if (std::abs(r.values[0] - alpha) <= 2 * r.errors[0]) ++inside;
+    // The same data as measure's g ± g/√n for the least-squares fit (empty bins have no error bar there).
+    FitData d;
+    for (std::size_t k = 0; k < b.x.size(); ++k)
+      if (b.pairs[k] > 0) {
+        d.x.push_back(b.x[k]);
+        d.y.push_back(b.count[k] / b.norm[k]);
+        d.sigma.push_back(d.y.back() / std::sqrt(b.pairs[k]));
+      }
+    est_gauss.push_back(fit_rdf(d, 1e-4, 1e-2).values[0]);
+  }
+  auto mean_sd = [](const std::vector<double>& v) {
+    double m = 0, s = 0;
+    for (double e : v) m += e / static_cast<double>(v.size());
+    for (double e : v) s += (e - m) * (e - m);
+    return std::pair{m, std::sqrt(s / static_cast<double>(v.size() - 1))};
+  };
+  const auto [m, sd] = mean_sd(est);
+  const auto [mg, sdg] = mean_sd(est_gauss);
+  std::printf("  Poisson: mean alpha %.4f, scatter %.4f, mean reported %.4f, within 2 sigma %d/%d\n"
+              "  Gauss (sigma = g/sqrt(n)): mean alpha %.4f, scatter %.4f\n",
+              m, sd, mean_err, inside, draws, mg, sdg);
+  const double se = sd / std::sqrt(static_cast<double>(draws));
+  EXPECT_NEAR(m, alpha, 4 * se);
+  EXPECT_NEAR(mean_err / sd, 1.0, 0.2);
+  EXPECT_GE(inside, static_cast<int>(0.9 * draws));
+  // Why the Poisson fit is the default: on these bins the least-squares fit is off by several standard errors.
+  EXPECT_GT(std::abs(mg - alpha), 4 * sdg / std::sqrt(static_cast<double>(draws)));
+}
+
+TEST(FitRdfPoisson, IsTheMaximumOfTheLikelihoodAndKeepsEmptyBins) {
+  const auto p = poisson_plant(0.52, 0.3, 0.5);  // very sparse: the first bins are mostly empty
+  std::mt19937_64 rng(11);
+  const RdfBins b = draw(p, rng);
+  int empty = 0;
+  for (double n : b.pairs) empty += n == 0;
+  ASSERT_GT(empty, 0);
+  const FitResult r = fit_rdf_poisson(b, 1e-4, 1e-2);
+  EXPECT_EQ(r.dof, 18);  // every bin in the window, empty ones too
+  const double a = r.values[0], A = r.values[1];
+  const double ll = log_likelihood(b, p.kappa, a, A);
+  // Stationary: the log-likelihood falls for steps of a tenth of σ in either parameter, either way.
+  for (const auto& [da, dA] : std::vector<std::pair<double, double>>{
+           {0.1, 0}, {-0.1, 0}, {0, 0.1}, {0, -0.1}, {0.07, 0.07}, {-0.07, 0.07}}) {
+    EXPECT_LT(log_likelihood(b, p.kappa, a + da * r.errors[0], A + dA * r.errors[1]), ll) << da << " " << dA;
+  }
+  // Noise-free expected counts give the planted values back.
+  RdfBins exact{p.x, {}, p.lambda, p.norm};
+  for (double l : p.lambda) exact.count.push_back(p.kappa * l);
+  const FitResult e = fit_rdf_poisson(exact, 1e-4, 1e-2);
+  EXPECT_NEAR(e.values[0], 0.52, 1e-8);
+  EXPECT_NEAR(e.values[1], 0.3, 1e-8);
+  EXPECT_NEAR(e.deviance, 0.0, 1e-10);
+}
+
+TEST(FitRdfPoisson, BadInputIsNamed) {
+  const auto p = poisson_plant(0.5, 0.3, 4.0);
+  std::mt19937_64 rng(3);
+  RdfBins b = draw(p, rng);
+  EXPECT_THROW(fit_rdf_poisson(b, 1e-2, 1e-4), InputError);
+  EXPECT_THROW(fit_rdf_poisson(b, 1e-4, 1.3e-4), InputError);  // fewer than 3 bins
+  FitOptions unit;
+  unit.unit_weights = true;
+  EXPECT_THROW(fit_rdf_poisson(b, 1e-4, 1e-2, unit), InputError);
+  RdfBins zero = b;
+  for (auto& n : zero.pairs) n = 0;
+  for (auto& c : zero.count) c = 0;
+  EXPECT_THROW(fit_rdf_poisson(zero, 1e-4, 1e-2), InputError);
+  b.norm[3] = 0;
+  EXPECT_THROW(fit_rdf_poisson(b, 1e-4, 1e-2), InputError);
+}

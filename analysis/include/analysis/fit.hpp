@@ -1,6 +1,7 @@
 #pragma once
 // `fit`: weighted nonlinear least squares (GSL gsl_multifit_nlinear, trust-region Levenberg–Marquardt) of
 // Eq. 6 (g ∝ x^−α), Eq. 7 (z = z_∞ + ã k_n^−α_n) and Eq. 9 (φ_f = A + B exp(−C φ_i)).
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -10,6 +11,12 @@ namespace silbert::analysis {
 
 struct FitData {
   std::vector<double> x, y, sigma;
+};
+
+// Log-binned g(r) as counts (measure's `gr_log`): g = count / norm; `pairs` are the distinct pairs (the Poisson
+// variable; count ≥ pairs because a pair of two bulk grains is seen from both ends).
+struct RdfBins {
+  std::vector<double> x, count, pairs, norm;
 };
 
 struct FitOptions {
@@ -28,10 +35,18 @@ struct FitResult {
   int dof = 0;
   int iterations = 0;
   bool errors_scaled = false;
+  std::string method;     // empty: weighted least squares with the given σ
+  double deviance = NAN;  // Poisson deviance at the optimum (rdf Poisson fit only)
 };
 
-// Eq. 6 on the points with lo ≤ x ≤ hi (and g > 0, σ > 0).
+// Eq. 6 on the points with lo ≤ x ≤ hi (and g > 0, σ > 0): least squares with the data's own error bars σ = g/√n
+// (Neyman χ²). Biased on sparse bins: a bin that fluctuates low gets a small σ and pulls the fit; empty bins drop out.
 FitResult fit_rdf(const FitData& d, double lo, double hi, const FitOptions& opt = {});
+// Eq. 6 by Poisson maximum likelihood on the distinct-pair counts of the bins with lo ≤ x ≤ hi, empty bins
+// included: expected pairs μ_k = prefactor x_k^−α norm_k / κ, κ = Σ count / Σ pairs over the window. Solved as
+// iteratively reweighted least squares (σ_k² from the model, not the data), whose fixed point is the maximum of
+// the likelihood; errors are the inverse Fisher information there. The default for `fit rdf`.
+FitResult fit_rdf_poisson(const RdfBins& b, double lo, double hi, const FitOptions& opt = {});
 // Eq. 7; x = k_n (in mg/d), y = z. With fix_exponent the exponent is held at that value.
 FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, const FitOptions& opt = {});
 // Eq. 9; x = φ_i, y = φ_f.
