@@ -107,6 +107,26 @@ def evaluate($t):
         | {measured: $m, err: $e, verdict: (if $m - $k * $e > $s.bound then "PASS" else "FAIL" end),
            detail: "\($s.param) - \($k) sigma = \(($m - $k * $e) | sig3) vs bound \($s.bound)", runs: $runs}
       end
+  elif $s.type == "profile" then
+    # The published exponent must lie in the k-sigma chi2-profile interval (chi2 <= chi2_min + k^2); the free fit's
+    # value +- sigma is shown when that fit converged. The profile has an answer when the free fit runs to the
+    # edge (data nearly linear in log k_n), and is the better 2-sigma interval for a nonlinear parameter anyway.
+    fitof($s.series; $s.kind; $s.opts) as $f | fitof($s.series; $s.kind; "") as $free | runs_of(pts($s.series)) as $runs
+    | if $f == null or $f.fit == null then missing("profile fit not made"; $runs)
+      elif $f.fit.error != null then missing("profile fit failed: " + ($f.fit.error | tostring | gsub("\\s+$"; "") | gsub("\n"; " ") | .[0:160]); $runs)
+      elif $k == null or ($f.fit.interval.nsigma != $k) then missing("profile interval made at \($f.fit.interval.nsigma) sigma, tolerance asks \($k // "-")"; $runs)
+      else $f.fit.interval as $iv | $t.published as $ref
+        | {measured: $f.fit.parameters[$s.param], err: null,
+           verdict: (if $ref >= $iv.alpha_n_lo and $ref <= $iv.alpha_n_hi then "PASS" else "FAIL" end),
+           detail: ("\($k) sigma profile interval of \($s.param): "
+             + (if $iv.lo_at_grid_edge then "below " else "[\($iv.alpha_n_lo | sig3), " end) + "\($iv.alpha_n_hi | sig3)"
+             + (if $iv.hi_at_grid_edge then " or more" else "" end) + (if $iv.lo_at_grid_edge then "" else "]" end)
+             + " (best \($f.fit.parameters[$s.param] | sig3), chi2/dof \($f.fit.chi2_dof | sig3)); free fit: "
+             + (if $free == null or $free.fit == null then "not made"
+                elif $free.fit.error != null then "did not converge"
+                else "\($free.fit.parameters[$s.param] | sig3) ± \($free.fit.errors[$s.param] | sig3)" end)),
+           runs: $runs}
+      end
   elif $s.type == "eq8" then
     pt($s.rdf_series; $s.rdf_x) as $p | fitof($s.fit_series; "stiffness"; "") as $f
     | (runs_of([$p // empty]) + runs_of(pts($s.fit_series)) | unique_by(.sha)) as $runs

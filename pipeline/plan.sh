@@ -169,10 +169,12 @@ while IFS= read -r line || [ -n "$line" ]; do
           "$(printf '%s ' "${ov[@]}" | sed 's/ $//')" >>"$PTS"
       done
       # Fits over a series. Eq. 7: free exponent, and the exponent the paper reads off (1/2 frictionless,
-      # 1/4 frictional) held fixed, which is stable with few k_n points. Eq. 9: A + B exp(-C phi_i).
+      # 1/4 frictional) held fixed, which is stable with few k_n points; for Fig. 7(b) also the chi2 profile over
+      # the exponent (its 2-sigma interval is the check of alpha_f = 1/4). Eq. 9: A + B exp(-C phi_i).
       case ",$figs," in
         *,7a,*) emit_fit "$name" stiffness "" "${pkeys[@]}"; emit_fit "$name" stiffness "--fix-exponent 0.5" "${pkeys[@]}" ;;
-        *,7b,*) emit_fit "$name" stiffness "" "${pkeys[@]}"; emit_fit "$name" stiffness "--fix-exponent 0.25" "${pkeys[@]}" ;;
+        *,7b,*) emit_fit "$name" stiffness "" "${pkeys[@]}"; emit_fit "$name" stiffness "--fix-exponent 0.25" "${pkeys[@]}"
+          emit_fit "$name" stiffness "--profile-exponent" "${pkeys[@]}" ;;
       esac
       case ",$figs," in *,9,*) emit_fit "$name" phi-initial "" "${pkeys[@]}" ;; esac
       ;;

@@ -13,6 +13,7 @@
 #   S.zeta.dat       one block per point with mu > 0 (zeta P/max)                     Fig. 8
 #   S.ftfn.dat       one block per point with mu > 0 (F_t/F_n P)
 #   S.stiffness.dat  z_inf z_inf_err a a_err alpha_n alpha_n_err chi2_dof  (free exponent)   Fig. 7
+#   S.stiffness_profile.dat  alpha_n chi2  (chi2 profile over the exponent, Fig. 7(b) series)
 #   S.stiffness_fixed.dat   the same with the exponent held
 #   S.phii_fit.dat   A A_err B B_err C C_err chi2_dof                                 Fig. 9
 #   paper_figN.dat   x y yerr "label" of the paper's numbers for figure N
@@ -148,6 +149,12 @@ while IFS=$'\t' read -r S kind opts f; do
   if ! jq -e '.error == null' "$f" >/dev/null; then echo "tables: $S $kind $opts: fit failed, not drawn" >&2; continue; fi
   case $kind in
     stiffness)
+      if [ "$opts" = --profile-exponent ]; then  # the chi2 profile over alpha_n (for the Eq. 7 exponent checks)
+        { echo "# alpha_n chi2   (z_inf, a solved at each alpha_n; chi2_min $(jq -r .chi2 "$f"))"
+          jq -r '[.profile.alpha_n, .profile.chi2] | transpose[] | map(tostring) | join(" ")' "$f"; } \
+          >"$DATA/$S.stiffness_profile.dat"
+        continue
+      fi
       fix=${opts#--fix-exponent }; [ "$fix" = "$opts" ] && fix=null
       t=$DATA/$S.stiffness.dat; [ "$fix" != null ] && t=$DATA/$S.stiffness_fixed.dat
       { echo "# z_inf z_inf_err a a_err alpha_n alpha_n_err chi2_dof   ($opts)"

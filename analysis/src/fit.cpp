@@ -381,6 +381,97 @@ FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, co
   return r;
 }
 
+ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma, const FitOptions& opt) {
+  check_data(d, 3, opt, "stiffness");
+  for (double k : d.x)
+    if (!(k > 0)) throw InputError("stiffness: every k_n must be positive");
+  if (!(nsigma > 0)) throw InputError("stiffness: --nsigma must be positive");
+  double lsum = 0;
+  for (double k : d.x) lsum += std::log(k);
+  const double kref = std::exp(lsum / static_cast<double>(d.x.size()));  // as in fit_stiffness: b = O(z − z_∞)
+  const auto w = weights_of(d, opt);
+  // χ²(α_n) with z_∞ and b solved exactly; z_∞ and ã = b k_ref^α returned through the pointers.
+  auto chi2_at = [&](double al, double* zinf, double* a) {
+    std::vector<double> u;
+    for (double k : d.x) u.push_back(std::pow(k / kref, -al));
+    double c0 = 0, c1 = 0;
+    const double chi = linear2(u, d.y, w, c0, c1);
+    if (!std::isfinite(chi)) throw FitError("stiffness: the k_n values do not determine z_inf and a");
+    if (zinf) *zinf = c0;
+    if (a) *a = c1 * std::pow(kref, al);
+    return chi;
+  };
+  ExponentProfile P;
+  P.nsigma = nsigma;
+  P.dof = static_cast<int>(d.x.size()) - 3;
+  constexpr int kGrid = 400;
+  std::size_t ibest = 0;
+  for (int g = 0; g < kGrid; ++g) {
+    const double al = 0.01 * std::pow(400.0, g / static_cast<double>(kGrid - 1));  // 0.01 … 4
+    P.alpha.push_back(al);
+    P.chi2.push_back(chi2_at(al, nullptr, nullptr));
+    if (P.chi2.back() < P.chi2[ibest]) ibest = static_cast<std::size_t>(g);
+  }
+  const std::size_t last_g = P.alpha.size() - 1;
+  // Refine the minimum by golden section in log α between the best grid point's neighbours (not past the grid).
+  double lo_b = std::log(P.alpha[ibest == 0 ? 0 : ibest - 1]), hi_b = std::log(P.alpha[std::min(ibest + 1, last_g)]);
+  const double phi = 0.5 * (std::sqrt(5.0) - 1);
+  for (int it = 0; it < 100 && hi_b - lo_b > 1e-12; ++it) {
+    const double m1 = hi_b - phi * (hi_b - lo_b), m2 = lo_b + phi * (hi_b - lo_b);
+    if (chi2_at(std::exp(m1), nullptr, nullptr) <= chi2_at(std::exp(m2), nullptr, nullptr)) hi_b = m2;
+    else lo_b = m1;
+  }
+  P.best_alpha = std::exp(0.5 * (lo_b + hi_b));
+  P.chi2_min = chi2_at(P.best_alpha, &P.z_inf, &P.a);
+  if (P.chi2[ibest] < P.chi2_min) {  // the minimum is the grid point itself (at an edge)
+    P.best_alpha = P.alpha[ibest];
+    P.chi2_min = chi2_at(P.best_alpha, &P.z_inf, &P.a);
+  }
+  const double level = P.chi2_min + nsigma * nsigma;
+  // Outermost grid points inside the level (the hull, if the accepted set is not one stretch); each crossing
+  // found by bisection in log α between that point and its outer neighbour.
+  std::size_t first = ibest, last = ibest;
+  for (std::size_t g = 0; g < P.alpha.size(); ++g)
+    if (P.chi2[g] <= level) {
+      first = std::min(first, g);
+      last = std::max(last, g);
+    }
+  auto crossing = [&](std::size_t in, std::size_t out) {
+    double a = std::log(P.alpha[in]), b = std::log(P.alpha[out]);
+    for (int it = 0; it < 100 && std::abs(b - a) > 1e-13; ++it) {
+      const double m = 0.5 * (a + b);
+      (chi2_at(std::exp(m), nullptr, nullptr) <= level ? a : b) = m;
+    }
+    return std::exp(0.5 * (a + b));
+  };
+  P.lo_at_edge = first == 0;
+  P.hi_at_edge = last == last_g;
+  P.lo = P.lo_at_edge ? P.alpha.front() : crossing(first, first - 1);
+  P.hi = P.hi_at_edge ? P.alpha.back() : crossing(last, last + 1);
+  return P;
+}
+
+nlohmann::json profile_to_json(const ExponentProfile& p, const nlohmann::json& range, const nlohmann::json& inputs) {
+  nlohmann::json out;
+  out["schema"] = "silbert-fit/1";
+  out["model"] = "stiffness-profile";
+  out["equation"] = "z = z_inf + a * (kn d/mg)^(-alpha_n)  (Eq. 7), chi2 profiled over alpha_n";
+  out["parameters"] = {{"z_inf", p.z_inf}, {"a", p.a}, {"alpha_n", p.best_alpha}};
+  out["chi2"] = p.chi2_min;
+  out["dof"] = p.dof;
+  out["chi2_dof"] = p.dof > 0 ? p.chi2_min / p.dof : NAN;
+  out["interval"] = {{"nsigma", p.nsigma},           {"delta_chi2", p.nsigma * p.nsigma},
+                     {"alpha_n_lo", p.lo},           {"alpha_n_hi", p.hi},
+                     {"lo_at_grid_edge", p.lo_at_edge}, {"hi_at_grid_edge", p.hi_at_edge}};
+  out["profile"] = {{"alpha_n", p.alpha}, {"chi2", p.chi2}};
+  out["method"] = "chi2 profile: z_inf and a by weighted linear least squares (weights 1/sigma^2) at each alpha_n of "
+                  "a log grid 0.01..4 (400 points)";
+  out["range"] = range;
+  out["inputs"] = inputs;
+  out["git_commit"] = build_info::git_commit;
+  return out;
+}
+
 FitResult fit_phi_initial(const FitData& d, const FitOptions& opt) {
   check_data(d, 3, opt, "phi-initial");
   const auto w = weights_of(d, opt);

@@ -67,7 +67,14 @@ int main(int argc, char** argv) {
   double fix_exp = -1;
   auto* st = app.add_subcommand("stiffness", "Eq. 7: z = z_inf + a kn^-alpha_n over several measure outputs");
   st->add_option("inputs", st_in, "measure JSONs (x = params.kn, y = z +- z_err)")->required();
-  st->add_option("--fix-exponent", fix_exp, "hold alpha_n at this value (e.g. 0.5 or 0.25)");
+  auto* fix_opt = st->add_option("--fix-exponent", fix_exp, "hold alpha_n at this value (e.g. 0.5 or 0.25)");
+  bool profile = false;
+  double nsigma = 2;
+  st->add_flag("--profile-exponent", profile,
+               "chi2 profile over alpha_n (0.01..4) and the nsigma interval instead of the free fit")
+      ->excludes(fix_opt);
+  st->add_option("--nsigma", nsigma, "interval of --profile-exponent: chi2 <= chi2_min + nsigma^2")
+      ->capture_default_str();
   common(st);
   std::vector<std::string> pi_in;
   auto* ph = app.add_subcommand("phi-initial", "Eq. 9: phi_f = A + B exp(-C phi_i) over several measure outputs");
@@ -128,6 +135,15 @@ int main(int argc, char** argv) {
         d.y.push_back(number_at(m, {stiff ? "z" : "phi"}, f));
         const auto& e = m.value(stiff ? "z_err" : "phi_err", json());
         d.sigma.push_back(e.is_number() ? e.get<double>() : 0.0);
+      }
+      if (stiff && profile) {
+        const auto [lo, hi] = std::minmax_element(d.x.begin(), d.x.end());
+        const json rg = {{"variable", "kn"}, {"min", *lo}, {"max", *hi}, {"n_points", d.x.size()}};
+        const std::string text =
+            profile_to_json(profile_stiffness_exponent(d, nsigma, opt), rg, inputs).dump(1) + "\n";
+        if (output.empty()) std::cout << text;
+        else write_file_atomic(output, text);
+        return 0;
       }
       if (stiff) {
         r = fit_stiffness(d, fix_exp > 0 ? std::optional<double>(fix_exp) : std::nullopt, opt);

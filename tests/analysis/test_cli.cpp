@@ -185,6 +185,17 @@ TEST(CliFit, StiffnessFromMeasureFilesAndFailures) {
   j = load(out);
   EXPECT_EQ(j["fixed"], json::array({"alpha_n"}));
   EXPECT_DOUBLE_EQ(j["parameters"]["alpha_n"].get<double>(), 0.5);
+  // Exponent by chi2 profile: the same best exponent as the free fit (to the grid spacing) and an interval.
+  r = run(SILBERT_FIT_EXE, "stiffness " + args + "--profile-exponent -o '" + out + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  j = load(out);
+  EXPECT_EQ(j["model"], "stiffness-profile");
+  EXPECT_NEAR(j["parameters"]["alpha_n"].get<double>(), lib.values[2], 0.01 * lib.values[2]);
+  EXPECT_LT(j["interval"]["alpha_n_lo"].get<double>(), lib.values[2]);
+  EXPECT_GT(j["interval"]["alpha_n_hi"].get<double>(), lib.values[2]);
+  EXPECT_EQ(j["profile"]["chi2"].size(), 400u);
+  r = run(SILBERT_FIT_EXE, "stiffness " + args + "--profile-exponent --fix-exponent 0.5 -o '" + out + ".x'");
+  EXPECT_EQ(r.rc, 2) << r.err;
 
   // Too few points: exit 2; flat data (undetermined exponent): exit 3; neither leaves a file.
   const auto out2 = synth::temp_path("fit_bad") + ".json";

@@ -274,3 +274,53 @@ TEST(FitRdfPoisson, BadInputIsNamed) {
   b.norm[3] = 0;
   EXPECT_THROW(fit_rdf_poisson(b, 1e-4, 1e-2), InputError);
 }
+
+TEST(ProfileStiffnessExponent, MatchesTheFreeFitAndItsTwoSigmaWhereThatIsLinear) {
+  // Many precise points: χ²(α_n) is a parabola, so the 2σ interval is the free fit's ±2σ.
+  const double zinf = 4.8, a = 20.0, al = 0.25;
+  FitData d;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0, 1);
+  for (int k = 0; k <= 12; ++k) {
+    const double kn = 2e4 * std::pow(10.0, k / 3.0);
+    d.x.push_back(kn);
+    d.y.push_back(zinf + a * std::pow(kn, -al) + 0.002 * gauss(rng));
+    d.sigma.push_back(0.002);
+  }
+  const FitResult f = fit_stiffness(d, std::nullopt);
+  const ExponentProfile p = profile_stiffness_exponent(d, 2);
+  EXPECT_NEAR(p.best_alpha, f.values[2], 1e-4 * f.errors[2]);
+  EXPECT_NEAR(p.chi2_min, f.chi2, 1e-8 * f.chi2);
+  EXPECT_FALSE(p.lo_at_edge);
+  EXPECT_FALSE(p.hi_at_edge);
+  EXPECT_NEAR(p.lo, f.values[2] - 2 * f.errors[2], 0.1 * f.errors[2]);
+  EXPECT_NEAR(p.hi, f.values[2] + 2 * f.errors[2], 0.1 * f.errors[2]);
+  EXPECT_EQ(p.dof, 10);
+}
+
+TEST(ProfileStiffnessExponent, DataLinearInLogKnGiveAnIntervalOpenBelow) {
+  // z falling linearly in log k_n (the free fit runs to α_n → 0): every small exponent fits as well, so the
+  // interval reaches the grid's lower edge, while a large exponent (a fast approach) is excluded.
+  FitData d;
+  for (int k = 0; k <= 4; ++k) {
+    const double kn = 2e4 * std::pow(10.0, k / 2.0);
+    d.x.push_back(kn);
+    d.y.push_back(5.03 - 0.05 * std::log10(kn / 2e4) * 2);
+    d.sigma.push_back(0.03);
+  }
+  const ExponentProfile p = profile_stiffness_exponent(d, 2);
+  EXPECT_TRUE(p.lo_at_edge);
+  EXPECT_FALSE(p.hi_at_edge);
+  EXPECT_LT(p.best_alpha, 0.05);
+  EXPECT_GT(p.hi, 0.25);
+  EXPECT_LT(p.hi, 4.0);
+  // Every grid point inside [lo, hi] is within Δχ² = 4 of the minimum, and the first one past hi is not.
+  for (std::size_t g = 0; g < p.alpha.size(); ++g) {
+    if (p.alpha[g] <= p.hi) EXPECT_LE(p.chi2[g], p.chi2_min + 4 + 1e-9) << p.alpha[g];
+    else {
+      EXPECT_GT(p.chi2[g], p.chi2_min + 4) << p.alpha[g];
+      break;
+    }
+  }
+  EXPECT_THROW(profile_stiffness_exponent(d, 0), InputError);
+}

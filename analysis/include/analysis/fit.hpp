@@ -49,6 +49,19 @@ FitResult fit_rdf(const FitData& d, double lo, double hi, const FitOptions& opt 
 FitResult fit_rdf_poisson(const RdfBins& b, double lo, double hi, const FitOptions& opt = {});
 // Eq. 7; x = k_n (in mg/d), y = z. With fix_exponent the exponent is held at that value.
 FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, const FitOptions& opt = {});
+// Eq. 7's exponent by profile χ²: for each α_n on a log grid 0.01 … 4 (400 points) z_∞ and ã are solved exactly
+// (weighted linear least squares), giving χ²(α_n). The nσ interval is where χ² ≤ χ²_min + n² (one parameter).
+// Unlike the free fit this has an answer when the best α_n lies at the edge of the grid (data nearly linear in
+// log k_n): the interval is then open on that side. x = k_n, y = z.
+struct ExponentProfile {
+  std::vector<double> alpha, chi2;
+  double best_alpha = NAN, chi2_min = NAN, z_inf = NAN, a = NAN;
+  double nsigma = 2, lo = NAN, hi = NAN;
+  bool lo_at_edge = false, hi_at_edge = false;
+  int dof = 0;
+};
+ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma = 2, const FitOptions& opt = {});
+nlohmann::json profile_to_json(const ExponentProfile& p, const nlohmann::json& range, const nlohmann::json& inputs);
 // Eq. 9; x = φ_i, y = φ_f.
 FitResult fit_phi_initial(const FitData& d, const FitOptions& opt = {});
 
