@@ -6,23 +6,40 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
+#include <string_view>
 
 #include "dem/units.hpp"
+#include "pair_kernels.hpp"
 
 namespace dem {
 namespace {
 
-constexpr std::size_t kGrainBlock = 4096;  // fixed summation blocks: thread-count independent
-constexpr std::size_t kPairBlock = 1024;
+constexpr std::size_t kGrainBlock = 4096;   // fixed summation blocks: thread-count independent
+constexpr std::size_t kPairBlock = 1024;    // a multiple of pairs::kLanes
 constexpr std::size_t kParallelMin = 1024;  // grains below which step() runs serially
+constexpr std::size_t kGatherBlock = 256;   // grains per work item of the gather
+static_assert(kPairBlock % pairs::kLanes == 0);
 
-// Per-block partial sums of the pair loop.
-struct PairSums {
-  double elastic = 0, d_normal = 0, d_tangential = 0, d_coulomb = 0;
-  std::int64_t contacts = 0;
-  double max_overlap = 0;
-};
+using pairs::PairSums;
+
+// The kernel for options.pair_kernel on this CPU (see PairKernel); environment variable DEM_SIMD.
+pairs::SimdPath choose_simd_path(PairKernel want) {
+  using pairs::SimdPath;
+  SimdPath path = SimdPath::avx512;
+  if (want == PairKernel::automatic) {
+    const char* env = std::getenv("DEM_SIMD");
+    const std::string_view e = env ? env : "";
+    if (e == "off" || e == "scalar") path = SimdPath::scalar;
+    else if (e == "avx2") path = SimdPath::avx2;
+  } else if (want == PairKernel::scalar) {
+    path = SimdPath::scalar;
+  } else if (want == PairKernel::avx2) {
+    path = SimdPath::avx2;
+  }
+  return std::min(path, pairs::cpu_simd_path());
+}
 
 template <bool Frictional, LawKind L>
 class SimulationImpl final : public Simulation {
@@ -35,6 +52,11 @@ class SimulationImpl final : public Simulation {
     // Small systems run serially: a parallel region costs a futex round trip (~5 µs), more than the work.
     par_ = omp_get_max_threads() > 1 && n_ >= kParallelMin;
     sort_ = static_cast<std::int64_t>(n_) >= o.sort_min && n_ > 1;
+    if constexpr (L == LawKind::hooke) {
+      simd_ = choose_simd_path(o.pair_kernel);
+      kernel_ = pairs::hooke_kernel<Frictional>(simd_);
+      gather_ = pairs::gather_kernel<Frictional>(simd_);
+    }
     force_.assign(n_, Vec3{});
     if constexpr (Frictional) {
       if (s_.omega.size() != n_) s_.omega.assign(n_, Vec3{});
@@ -137,7 +159,7 @@ class SimulationImpl final : public Simulation {
   double bed_force_z() const override {
     double f = 0;
     for (std::size_t k = 0; k < nl_.size(); ++k)
-      if (nl_.j[k] >= n_) f += fpair_[k].z;
+      if (nl_.j[k] >= n_) f += out_[k].f.z;
     return f;
   }
   std::vector<Contact> contacts() const override {
@@ -152,7 +174,7 @@ class SimulationImpl final : public Simulation {
       c.overlap = units::diameter - r;
       c.normal = (1.0 / r) * d;
       c.fn = fn_[k];
-      c.ft = fpair_[k] - fn_[k] * c.normal;
+      c.ft = out_[k].f - fn_[k] * c.normal;
       if constexpr (Frictional) c.xi = s_.history.xi[k];
       // Report in grain numbers, (i < j), whatever the storage order.
       c.i = s_.grain_of(c.i);
@@ -179,7 +201,7 @@ class SimulationImpl final : public Simulation {
   double dt() const override { return dt_; }
   bool frictional() const override { return Frictional; }
   void rebuild_neighbors() override {
-    const auto fp = fpair_;
+    const auto fp = out_;
     const auto fn = fn_;
     const auto old_keys = nl_.keys;
     rebuild(false);
@@ -188,7 +210,7 @@ class SimulationImpl final : public Simulation {
     for (std::size_t b = 0; b < nl_.size(); ++b) {
       while (a < old_keys.size() && old_keys[a] < nl_.keys[b]) ++a;
       if (a < old_keys.size() && old_keys[a] == nl_.keys[b]) {
-        fpair_[b] = fp[a];
+        out_[b] = fp[a];
         fn_[b] = fn[a];
       }
     }
@@ -198,6 +220,7 @@ class SimulationImpl final : public Simulation {
     compute_forces(false);
     ke_ = compute_ke();
   }
+  const char* pair_kernel() const override { return pairs::name(simd_); }
 
  private:
   std::pair<Vec3, double> separation(std::size_t k) const {
@@ -227,15 +250,11 @@ class SimulationImpl final : public Simulation {
 
   void resize_pairs() {
     const std::size_t m = nl_.size();
-    fpair_.assign(m, Vec3{});
+    out_.assign(m + 1, {});  // the last record stays zero (pairs::gather_list)
+    if (gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_);
     fn_.assign(m, 0.0);
-    fdn_pair_.assign(m, Vec3{});
     fdn_grain_.assign(n_, Vec3{});
-    if constexpr (Frictional) {
-      tq_.assign(m, Vec3{});
-      ftan_pair_.assign(m, Vec3{});
-      ftan_grain_.assign(n_, Vec3{});
-    }
+    if constexpr (Frictional) ftan_grain_.assign(n_, Vec3{});
     sums_.assign((m + kPairBlock - 1) / kPairBlock, PairSums{});
   }
 
@@ -321,110 +340,30 @@ class SimulationImpl final : public Simulation {
 
   void compute_forces(bool update) {
     const std::size_t m = nl_.size();
-    const double radius = units::radius;
-    const double m_grain = 0.5 * units::mass, m_bed = units::mass;  // m_eff
-    const auto* ii = nl_.i_of.data();
-    const auto* jj = nl_.j.data();
-    const Vec3* pos = s_.pos.data();
-    const Vec3* vel = s_.vel.data();
-    const Vec3* bed = s_.bed.data();
-    const Box box = s_.box;
-    const std::size_t n = n_;
-    const ContactParams p = p_;
-    const double dt = dt_;
-    const double ddt = update ? dt : 0.0;  // the setup evaluation integrates no dissipation
-    Vec3* fpair = fpair_.data();
-    double* fnv = fn_.data();
-    [[maybe_unused]] Vec3* tq = tq_.data();
-    Vec3* fdn = fdn_pair_.data();
-    [[maybe_unused]] Vec3* ftan = ftan_pair_.data();
-    [[maybe_unused]] Vec3* xi = s_.history.xi.data();
-    [[maybe_unused]] const Vec3* omega = s_.omega.data();
+    const pairs::PairArgs<Frictional> args{
+        nl_.i_of.data(), nl_.j.data(), s_.pos.data(), s_.vel.data(), s_.omega.data(), s_.bed.data(),
+        static_cast<std::uint32_t>(n_), s_.box, p_, dt_, update, out_.data(), fn_.data(), s_.history.xi.data()};
     const std::size_t nblocks = sums_.size();
     PairSums* sums = sums_.data();
+    const pairs::HookeKernel<Frictional> kernel = kernel_;
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nblocks; ++b) {
       PairSums ps;
-      const std::size_t kend = std::min(m, (b + 1) * kPairBlock);
-      for (std::size_t k = b * kPairBlock; k < kend; ++k) {
-        const std::uint32_t i = ii[k], a = jj[k];
-        const bool is_bed = a >= n;
-        const Vec3 pj = is_bed ? bed[a - n] : pos[a];
-        const Vec3 d = min_image(pos[i] - pj, box);
-        const double r2 = norm2(d);
-        if (r2 >= 1.0) {
-          fpair[k] = Vec3{};
-          fnv[k] = 0;
-          fdn[k] = Vec3{};
-          if constexpr (Frictional) {
-            // Δs_t is dropped when the contact opens: the spring energy it stored at the last step is lost.
-            if (update && norm2(xi[k]) != 0.0) {
-              double f_old = 1.0;
-              if constexpr (L == LawKind::hertz) {
-                const Vec3 v = is_bed ? vel[i] : vel[i] - vel[a];
-                f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
-              }
-              ps.d_coulomb += 0.5 * f_old * p.kt * norm2(xi[k]);
-            }
-            xi[k] = Vec3{};
-            tq[k] = Vec3{};
-            ftan[k] = Vec3{};
-          }
-          continue;
-        }
-        const double r = std::sqrt(r2);
-        const Vec3 nrm = (1.0 / r) * d;
-        const double delta = units::diameter - r;
-        const double m_eff = is_bed ? m_bed : m_grain;
-        const Vec3 v = is_bed ? vel[i] : vel[i] - vel[a];
-        const double vn = dot(v, nrm);
-        const double f = law_factor<L>(delta);
-        const double fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
-        ++ps.contacts;
-        ps.max_overlap = std::max(ps.max_overlap, delta);
-        const double fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
-        fdn[k] = fdamp * nrm;
-        ps.d_normal -= fdamp * vn * ddt;
-        if constexpr (L == LawKind::hertz) {
-          ps.elastic += 0.4 * p.kn * delta * delta * f;  // (2/5) k_n δ^{5/2}
-        } else {
-          ps.elastic += 0.5 * p.kn * delta * delta;
-        }
-        fnv[k] = fn;
-        if constexpr (Frictional) {
-          const Vec3 vt = v - vn * nrm;
-          const Vec3 w = is_bed ? radius * omega[i] : radius * (omega[i] + omega[a]);
-          const Vec3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
-          // Spring energy stored at the previous step. Hertz: with the stiffness f k_t of that step, where
-          // the separation was d − δt v exactly (the drift moved the pair by δt times this relative velocity).
-          double f_old = f;
-          if constexpr (L == LawKind::hertz) f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
-          const double u_old = 0.5 * f_old * p.kt * norm2(xi[k]);
-          const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, xi[k]);  // Eq. 3
-          const double u_new = 0.5 * f * p.kt * norm2(xi[k]);
-          ps.elastic += u_new;
-          // Tangential work on the relative motion not stored in the spring is dissipated.
-          const double lost = -dot(ft, vtr) * ddt - (update ? u_new - u_old : 0.0);
-          const double ft2 = norm2(ft), cap = p.mu * std::fabs(fn);
-          if (ft2 >= cap * cap * (1 - 1e-12)) ps.d_coulomb += lost;
-          else ps.d_tangential += lost;
-          fpair[k] = fn * nrm + ft;
-          ftan[k] = ft;
-          tq[k] = -radius * cross(nrm, ft);  // same for i and j (equal radii)
-        } else {
-          fpair[k] = fn * nrm;
-        }
-      }
+      const std::size_t k0 = b * kPairBlock, kend = std::min(m, k0 + kPairBlock);
+      // The SIMD kernel does whole groups of pairs::kLanes pairs, the scalar one the rest (same results).
+      const std::size_t k = kernel ? kernel(args, k0, kend, ps) : k0;
+      pairs::scalar_pairs<Frictional, L>(args, k, kend, ps);
       sums[b] = ps;
     }
-    PairSums total;
+    pairs::PairTotals total;
     for (std::size_t b = 0; b < nblocks; ++b) {
-      total.elastic += sums[b].elastic;
-      total.d_normal += sums[b].d_normal;
-      total.d_tangential += sums[b].d_tangential;
-      total.d_coulomb += sums[b].d_coulomb;
-      total.contacts += sums[b].contacts;
-      total.max_overlap = std::max(total.max_overlap, sums[b].max_overlap);
+      const pairs::PairTotals t = pairs::reduce(sums[b]);
+      total.elastic += t.elastic;
+      total.d_normal += t.d_normal;
+      total.d_tangential += t.d_tangential;
+      total.d_coulomb += t.d_coulomb;
+      total.contacts += t.contacts;
+      total.max_overlap = std::max(total.max_overlap, t.max_overlap);
     }
     contacts_ = total.contacts;
     max_overlap_ = total.max_overlap;
@@ -432,40 +371,18 @@ class SimulationImpl final : public Simulation {
     s_.dissipated.normal_dashpot += total.d_normal;
     s_.dissipated.tangential_dashpot += total.d_tangential;
     s_.dissipated.coulomb += total.d_coulomb;
-    // Deterministic gather.
-    const auto* rs = nl_.row_start.data();
-    const auto* rvs = nl_.rev_start.data();
-    const auto* rvp = nl_.rev_pair.data();
-    Vec3* force = force_.data();
-    [[maybe_unused]] Vec3* torque = torque_.data();
-    Vec3* fdn_g = fdn_grain_.data();
-    [[maybe_unused]] Vec3* ftan_g = ftan_grain_.data();
+    // Deterministic gather (pairs::scalar_gather).
+    const pairs::GatherArgs<Frictional> g{out_.data(),          nl_.row_start.data(), nl_.rev_start.data(),
+                                          nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
+                                          gather_start_.data(), force_.data(),        fdn_grain_.data(),
+                                          torque_.data(),       ftan_grain_.data()};
+    const pairs::GatherKernel<Frictional> gather = gather_;
+    const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
 #pragma omp parallel for schedule(static) if (par_)
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec3 fsum{}, tsum{}, dsum{}, tansum{};
-      for (std::uint32_t k = rs[i]; k < rs[i + 1]; ++k) {
-        fsum += fpair[k];
-        dsum += fdn[k];
-        if constexpr (Frictional) {
-          tsum += tq[k];
-          tansum += ftan[k];
-        }
-      }
-      for (std::uint32_t q = rvs[i]; q < rvs[i + 1]; ++q) {
-        const std::uint32_t k = rvp[q];
-        fsum -= fpair[k];
-        dsum -= fdn[k];
-        if constexpr (Frictional) {
-          tsum += tq[k];
-          tansum -= ftan[k];
-        }
-      }
-      force[i] = fsum;
-      fdn_g[i] = dsum;
-      if constexpr (Frictional) {
-        torque[i] = tsum;
-        ftan_g[i] = tansum;
-      }
+    for (std::size_t b = 0; b < ngb; ++b) {
+      const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
+      if (gather) gather(g, i0, i1);
+      else pairs::scalar_gather<Frictional>(g, i0, i1);
     }
   }
 
@@ -516,11 +433,15 @@ class SimulationImpl final : public Simulation {
   double dt_ = 0, skin_ = 0.1;
   std::size_t n_ = 0;
   bool par_ = false, sort_ = false;
+  pairs::SimdPath simd_ = pairs::SimdPath::scalar;
+  pairs::HookeKernel<Frictional> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
+  pairs::GatherKernel<Frictional> gather_ = nullptr;  // SIMD pair kernel, or nullptr (scalar only)
   NeighborList nl_;
   std::vector<Vec3> force_, torque_;
-  std::vector<Vec3> fpair_, tq_;
+  std::vector<pairs::PairForce<Frictional>> out_;  // per pair: forces and torque (gathered per grain)
+  std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list)
   // Dissipative parts for the energy audit: per pair, and gathered per grain.
-  std::vector<Vec3> fdn_pair_, ftan_pair_, fdn_grain_, ftan_grain_;
+  std::vector<Vec3> fdn_grain_, ftan_grain_;
   std::vector<double> fn_;
   std::vector<PairSums> sums_;
   std::vector<double> ke_blocks_;

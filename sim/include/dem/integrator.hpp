@@ -19,8 +19,9 @@
 //
 // Determinism: every pair is computed by exactly one thread and its force stored per pair; each grain then
 // sums its pairs in a fixed order (its own row, then the transposed list). Energies are summed in fixed
-// blocks (4096 grains, 1024 pairs) and the block sums added in order. No atomics, so results do not
-// depend on the thread count.
+// blocks (4096 grains, 1024 pairs; within a pair block pair k adds to lane k mod 8 and the 8 lanes are added in
+// order, the same for the scalar and the SIMD pair kernels) and the block sums added in order. No atomics, so
+// results depend neither on the thread count nor on the kernel (PairKernel).
 //
 // Energy audit: E_kin + E_el − W_g + D = E_kin(0) + E_el(0), with W_g = m g Σ(z_0 − z) the work of gravity,
 // E_el = Σ k_n δ²/2 (Hertz: (2/5) k_n δ^{5/2}) + Σ f k_t |Δs_t|²/2, and D the dissipated energy (EnergyLedger).
@@ -109,7 +110,15 @@ class Simulation {
   virtual void rebuild_neighbors() = 0;
   // Re-evaluate forces at the current state without incrementing Δs_t (after editing the state).
   virtual void refresh_forces() = 0;
+  // The pair kernel in use: "scalar", "avx2" or "avx512" (see PairKernel).
+  virtual const char* pair_kernel() const = 0;
 };
+
+// Which pair-loop kernel runs. The SIMD kernels (Hooke law; Hertz always runs the scalar one) compute every pair
+// with the same IEEE operations in the same order as the scalar kernel, so trajectories and energy audits are
+// bitwise identical whichever runs. automatic: the widest this CPU runs, unless the environment variable
+// DEM_SIMD says otherwise (off = scalar, avx2). A kernel the CPU lacks falls back to the next narrower one.
+enum class PairKernel { automatic, scalar, avx2, avx512 };
 
 // Options that are not part of a scene (tests and diagnostics only).
 struct SimOptions {
@@ -117,6 +126,7 @@ struct SimOptions {
   bool force_general = false;  // run the general (frictional) path even at μ = 0
   // Grains are re-sorted by cell at every neighbour-list rebuild when N ≥ sort_min (memory locality).
   std::int64_t sort_min = 4096;
+  PairKernel pair_kernel = PairKernel::automatic;
 };
 // `carry` (from a checkpoint) restores the forces and list reference positions instead of evaluating
 // forces afresh; positions are then not re-wrapped.

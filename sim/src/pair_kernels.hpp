@@ -1,0 +1,234 @@
+// The pair loop of the contact law (Eqs. 2–3, contact_law.hpp), private to integrator.cpp: the arrays it
+// reads and writes, its per-block partial sums, the scalar kernel, and the SIMD kernels of pair_kernels_simd.cpp
+// (Hooke law only), which compute exactly the same IEEE operations in the same order, one pair per vector lane.
+#pragma once
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/neighbor.hpp"
+#include "dem/units.hpp"
+
+namespace dem::pairs {
+
+// Pair k of a block adds its energy terms to lane k mod kLanes; the lanes are added in lane order at the end of
+// the block (PairSums::reduce). The SIMD kernels hold one lane per vector element (8 with AVX-512, 2 × 4 with
+// AVX2), so every kernel sums in this same order and the energy audit is identical whichever path runs. The
+// trajectory does not depend on these sums.
+constexpr std::size_t kLanes = 8;
+
+struct PairSums {
+  double elastic[kLanes] = {}, d_normal[kLanes] = {}, d_tangential[kLanes] = {}, d_coulomb[kLanes] = {};
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+};
+
+// The block totals, lanes added in order.
+struct PairTotals {
+  double elastic = 0, d_normal = 0, d_tangential = 0, d_coulomb = 0;
+  std::int64_t contacts = 0;
+  double max_overlap = 0;
+};
+inline PairTotals reduce(const PairSums& s) {
+  PairTotals t;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    t.elastic += s.elastic[l];
+    t.d_normal += s.d_normal[l];
+    t.d_tangential += s.d_tangential[l];
+    t.d_coulomb += s.d_coulomb[l];
+  }
+  t.contacts = s.contacts;
+  t.max_overlap = s.max_overlap;
+  return t;
+}
+
+// Per-pair results that the gather loop sums per grain, interleaved so that one pair's lie together (the
+// transposed list reads them in random order): the force on i (Eq. 1), its normal dashpot part (energy audit),
+// and when frictional the torque (on i and on j alike) and the tangential force.
+template <bool Frictional>
+struct PairForce;
+template <>
+struct PairForce<false> {
+  Vec3 f, fdn;
+};
+template <>
+struct PairForce<true> {
+  Vec3 f, fdn, tq, ftan;
+};
+
+// Everything the pair loop reads and writes, as raw arrays indexed by grain slot or by pair k.
+template <bool Frictional>
+struct PairArgs {
+  const std::uint32_t* ii;  // owner i of pair k
+  const std::uint32_t* jj;  // partner: grain j < n, or bed sphere j − n
+  const Vec3* pos;
+  const Vec3* vel;
+  const Vec3* omega;  // frictional only
+  const Vec3* bed;
+  std::uint32_t n;
+  Box box;
+  ContactParams p;
+  double dt;
+  bool update;  // increment Δs_t and integrate dissipation (false for the setup evaluation)
+  PairForce<Frictional>* out;
+  double* fn;  // signed normal force (Eq. 2)
+  Vec3* xi;    // Δs_t (frictional only)
+};
+
+// Pairs [k0, k1) of one block starting at a multiple of kLanes, one at a time.
+template <bool Frictional, LawKind L>
+void scalar_pairs(const PairArgs<Frictional>& a, std::size_t k0, std::size_t k1, PairSums& ps) {
+  constexpr double radius = units::radius;
+  constexpr double m_grain = 0.5 * units::mass, m_bed = units::mass;  // m_eff
+  const ContactParams& p = a.p;
+  const double dt = a.dt;
+  const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
+  const bool update = a.update;
+  for (std::size_t k = k0; k < k1; ++k) {
+    const std::size_t l = k % kLanes;
+    const std::uint32_t i = a.ii[k], j = a.jj[k];
+    const bool is_bed = j >= a.n;
+    const Vec3 pj = is_bed ? a.bed[j - a.n] : a.pos[j];
+    const Vec3 d = min_image(a.pos[i] - pj, a.box);
+    const double r2 = norm2(d);
+    if (r2 >= 1.0) {
+      a.out[k] = {};
+      a.fn[k] = 0;
+      if constexpr (Frictional) {
+        // Δs_t is dropped when the contact opens: the spring energy it stored at the last step is lost.
+        if (update && norm2(a.xi[k]) != 0.0) {
+          double f_old = 1.0;
+          if constexpr (L == LawKind::hertz) {
+            const Vec3 v = is_bed ? a.vel[i] : a.vel[i] - a.vel[j];
+            f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
+          }
+          ps.d_coulomb[l] += 0.5 * f_old * p.kt * norm2(a.xi[k]);
+        }
+        a.xi[k] = Vec3{};
+      }
+      continue;
+    }
+    const double r = std::sqrt(r2);
+    const Vec3 nrm = (1.0 / r) * d;
+    const double delta = units::diameter - r;
+    const double m_eff = is_bed ? m_bed : m_grain;
+    const Vec3 v = is_bed ? a.vel[i] : a.vel[i] - a.vel[j];
+    const double vn = dot(v, nrm);
+    const double f = law_factor<L>(delta);
+    const double fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
+    ++ps.contacts;
+    ps.max_overlap = std::max(ps.max_overlap, delta);
+    const double fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
+    a.out[k].fdn = fdamp * nrm;
+    ps.d_normal[l] -= fdamp * vn * ddt;
+    if constexpr (L == LawKind::hertz) {
+      ps.elastic[l] += 0.4 * p.kn * delta * delta * f;  // (2/5) k_n δ^{5/2}
+    } else {
+      ps.elastic[l] += 0.5 * p.kn * delta * delta;
+    }
+    a.fn[k] = fn;
+    if constexpr (Frictional) {
+      const Vec3 vt = v - vn * nrm;
+      const Vec3 w = is_bed ? radius * a.omega[i] : radius * (a.omega[i] + a.omega[j]);
+      const Vec3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
+      // Spring energy stored at the previous step. Hertz: with the stiffness f k_t of that step, where
+      // the separation was d − δt v exactly (the drift moved the pair by δt times this relative velocity).
+      double f_old = f;
+      if constexpr (L == LawKind::hertz) f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
+      const double u_old = 0.5 * f_old * p.kt * norm2(a.xi[k]);
+      const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, a.xi[k]);  // Eq. 3
+      const double u_new = 0.5 * f * p.kt * norm2(a.xi[k]);
+      ps.elastic[l] += u_new;
+      // Tangential work on the relative motion not stored in the spring is dissipated.
+      const double lost = -dot(ft, vtr) * ddt - (update ? u_new - u_old : 0.0);
+      const double ft2 = norm2(ft), cap = p.mu * std::fabs(fn);
+      if (ft2 >= cap * cap * (1 - 1e-12)) ps.d_coulomb[l] += lost;
+      else ps.d_tangential[l] += lost;
+      a.out[k].f = fn * nrm + ft;
+      a.out[k].ftan = ft;
+      a.out[k].tq = -radius * cross(nrm, ft);  // same for i and j (equal radii)
+    } else {
+      a.out[k].f = fn * nrm;
+    }
+  }
+}
+
+// The deterministic gather: each grain sums the records of its pairs in a fixed order, its own row (pairs
+// (i, j), in pair order) and then the transposed list (pairs (j, i), in pair order); the second member of a pair
+// gets −f, −fdn, −ftan and the same torque. No atomics, so the sums do not depend on the thread count.
+template <bool Frictional>
+struct GatherArgs {
+  const PairForce<Frictional>* out;  // m + 1 records, the last one zero (see gather_list)
+  const std::uint32_t* row_start;    // NeighborList
+  const std::uint32_t* rev_start;
+  const std::uint32_t* rev_pair;
+  std::size_t nrev;                 // size of rev_pair
+  const std::uint32_t* list;        // gather_list()
+  const std::uint32_t* list_start;  // [n + 1]: first entry of each grain
+  Vec3* force;                      // per grain
+  Vec3* fdn;
+  Vec3* torque;  // frictional only
+  Vec3* ftan;    // frictional only
+};
+
+// The order of scalar_gather as one flat list, for the SIMD gather (one loop without data-dependent branches): for
+// each grain its own row, then its transposed list; entry = pair k | kRev (subtracted) | kLast (the grain's last
+// entry). A grain without pairs gets one entry for the zero record m. Rebuilt with the neighbour list.
+constexpr std::uint32_t kRev = 1u << 30, kLast = 1u << 31, kPairOf = kRev - 1;
+void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
+                 std::vector<std::uint32_t>& list_start);
+// The transposed list reads the records in random order: prefetch that many entries ahead.
+constexpr std::size_t kGatherPrefetch = 16;
+
+// Grains [i0, i1).
+template <bool Frictional>
+void scalar_gather(const GatherArgs<Frictional>& g, std::size_t i0, std::size_t i1) {
+  for (std::size_t i = i0; i < i1; ++i) {
+    Vec3 fsum{}, tsum{}, dsum{}, tansum{};
+    for (std::uint32_t k = g.row_start[i]; k < g.row_start[i + 1]; ++k) {
+      fsum += g.out[k].f;
+      dsum += g.out[k].fdn;
+      if constexpr (Frictional) {
+        tsum += g.out[k].tq;
+        tansum += g.out[k].ftan;
+      }
+    }
+    for (std::uint32_t q = g.rev_start[i]; q < g.rev_start[i + 1]; ++q) {
+      if (q + kGatherPrefetch < g.nrev) __builtin_prefetch(&g.out[g.rev_pair[q + kGatherPrefetch]]);
+      const auto& o = g.out[g.rev_pair[q]];
+      fsum -= o.f;
+      dsum -= o.fdn;
+      if constexpr (Frictional) {
+        tsum += o.tq;
+        tansum -= o.ftan;
+      }
+    }
+    g.force[i] = fsum;
+    g.fdn[i] = dsum;
+    if constexpr (Frictional) {
+      g.torque[i] = tsum;
+      g.ftan[i] = tansum;
+    }
+  }
+}
+
+// SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do pairs [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)
+// and return where they stopped; the caller finishes the block with scalar_pairs().
+enum class SimdPath { scalar, avx2, avx512 };  // in increasing order of width
+template <bool Frictional>
+using HookeKernel = std::size_t (*)(const PairArgs<Frictional>&, std::size_t k0, std::size_t k1, PairSums&);
+// The kernel of `path` for this variant, or nullptr when `path` is scalar.
+template <bool Frictional>
+HookeKernel<Frictional> hooke_kernel(SimdPath path);
+// The AVX-512 gather (the same adds in the same order, one record per vector), or nullptr for scalar_gather.
+template <bool Frictional>
+using GatherKernel = void (*)(const GatherArgs<Frictional>&, std::size_t i0, std::size_t i1);
+template <bool Frictional>
+GatherKernel<Frictional> gather_kernel(SimdPath path);
+// The widest path this CPU (and OS) runs.
+SimdPath cpu_simd_path();
+const char* name(SimdPath path);
+
+}  // namespace dem::pairs

@@ -1,0 +1,254 @@
+// SIMD variants of the Hooke pair loop (pair_kernel_simd.inc) for AVX-512 and AVX2, chosen at run time, so that
+// the default x86-64-v2 build runs everywhere. Only the functions defined inside the target regions below use
+// the wider instructions; everything included above them is compiled for the baseline.
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+#include "pair_kernels.hpp"
+
+// Several of GCC 12's own AVX-512 intrinsics (_mm512_sqrt_pd, _mm512_insertf64x4, _mm512_shuffle_f64x2, …) start
+// from _mm512_undefined_pd() and trip -W(maybe-)uninitialized when inlined (GCC bug 105593).
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+namespace dem::pairs {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "the kernels read Vec3 arrays as doubles");
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512vl")
+namespace avx512 {
+namespace {
+constexpr int kW = 8;  // one zmm register
+using vd = double __attribute__((vector_size(64)));
+using vl = std::int64_t __attribute__((vector_size(64)));  // lane masks of vd comparisons: 0 or −1
+using vu = std::uint32_t __attribute__((vector_size(32)));
+using vi = std::int32_t __attribute__((vector_size(32)));
+inline vd vsqrt(vd x) { return reinterpret_cast<vd>(_mm512_sqrt_pd(reinterpret_cast<__m512d>(x))); }
+// x, y, z of the Vec3 at doubles base + slot3[l], l = 0 … 7: eight 32-byte loads (masked to x, y, z, so the
+// last grain's load stays inside its array) and six permutes; faster here than three vgatherdpd.
+inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
+  __m512d q[4];  // q[m] = (x, y, z, 0) of lanes 2m and 2m + 1
+  for (int m = 0; m < 4; ++m) {
+    const __m256d lo = _mm256_maskz_loadu_pd(0x7, base + slot3[2 * m]);
+    const __m256d hi = _mm256_maskz_loadu_pd(0x7, base + slot3[2 * m + 1]);
+    q[m] = _mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1);
+  }
+  const __m512i ixy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), iz = _mm512_setr_epi64(2, 6, 10, 14, 2, 6, 10, 14);
+  const __m512d xy03 = _mm512_permutex2var_pd(q[0], ixy, q[1]);  // x0 … x3, y0 … y3
+  const __m512d xy47 = _mm512_permutex2var_pd(q[2], ixy, q[3]);
+  const __m512d z03 = _mm512_permutex2var_pd(q[0], iz, q[1]);
+  const __m512d z47 = _mm512_permutex2var_pd(q[2], iz, q[3]);
+  x = reinterpret_cast<vd>(_mm512_shuffle_f64x2(xy03, xy47, 0x44));
+  y = reinterpret_cast<vd>(_mm512_shuffle_f64x2(xy03, xy47, 0xee));
+  z = reinterpret_cast<vd>(_mm512_shuffle_f64x2(z03, z47, 0x44));
+}
+inline bool any(vi m) { return _mm256_movemask_epi8(reinterpret_cast<__m256i>(m)) != 0; }
+// The lanes of four vectors as 4-tuples: u[l] = (c[0][l], …, c[3][l] | c[0][l + 4], …, c[3][l + 4]), l < 4.
+inline void tuples4(const __m512d* c, __m512d (&u)[4]) {
+  const __m512d t0 = _mm512_unpacklo_pd(c[0], c[1]), t1 = _mm512_unpackhi_pd(c[0], c[1]);  // lanes 0, 2, 4, 6
+  const __m512d t2 = _mm512_unpacklo_pd(c[2], c[3]), t3 = _mm512_unpackhi_pd(c[2], c[3]);  // and 1, 3, 5, 7
+  const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  u[0] = _mm512_permutex2var_pd(t0, even, t2);
+  u[1] = _mm512_permutex2var_pd(t1, even, t3);
+  u[2] = _mm512_permutex2var_pd(t0, odd, t2);
+  u[3] = _mm512_permutex2var_pd(t1, odd, t3);
+}
+// Lane l of the C vectors c goes to doubles out[C·l … C·l + C − 1] (PairForce records; C = 6 or 12): an 8 × 8
+// transpose of c[0 … 7] (C = 6: two zero vectors), then for C = 12 the 4-tuples of c[8 … 11].
+template <int C>
+inline void store_records(double* out, const vd (&c)[C]) {
+  static_assert(C == 6 || C == 12);
+  __m512d in[8], lo[4], hi[4];
+  for (int q = 0; q < 8; ++q) in[q] = q < C ? reinterpret_cast<__m512d>(c[q]) : _mm512_setzero_pd();
+  tuples4(in, lo);
+  tuples4(in + 4, hi);
+  for (int l = 0; l < 4; ++l) {
+    const __m512d row = _mm512_shuffle_f64x2(lo[l], hi[l], 0x44), row4 = _mm512_shuffle_f64x2(lo[l], hi[l], 0xee);
+    if constexpr (C == 6) {
+      _mm512_mask_storeu_pd(out + 6 * l, 0x3f, row);
+      _mm512_mask_storeu_pd(out + 6 * (l + 4), 0x3f, row4);
+    } else {
+      _mm512_storeu_pd(out + 12 * l, row);
+      _mm512_storeu_pd(out + 12 * (l + 4), row4);
+    }
+  }
+  if constexpr (C == 12) {
+    for (int q = 0; q < 4; ++q) in[q] = reinterpret_cast<__m512d>(c[8 + q]);
+    tuples4(in, lo);
+    for (int l = 0; l < 4; ++l) {
+      _mm256_storeu_pd(out + 12 * l + 8, _mm512_castpd512_pd256(lo[l]));
+      _mm256_storeu_pd(out + 12 * (l + 4) + 8, _mm512_extractf64x4_pd(lo[l], 1));
+    }
+  }
+}
+#include "pair_kernel_simd.inc"
+
+// scalar_gather over gather_list(), a record (PairForce) as one zmm (doubles 0 … 7: f, fdn, tq.x, tq.y) and, when
+// frictional, one ymm (8 … 11: tq.z, ftan). The transposed list subtracts f, fdn and ftan and adds tq: x − y is by
+// definition x + (−y) (IEEE 754), so those lanes get their sign bit flipped and one add does both. The running
+// sum is stored to the grain's slot after every entry and cleared after its last one (no branch on the row
+// lengths, which the CPU cannot predict).
+template <bool Frictional>
+void gather_grains(const GatherArgs<Frictional>& g, std::size_t i0, std::size_t i1) {
+  constexpr std::size_t block = 256, stride = sizeof(PairForce<Frictional>) / sizeof(double);
+  constexpr __mmask8 lo = Frictional ? 0xff : 0x3f;  // doubles of the record in the zmm part
+  const __m512d sign = _mm512_set1_pd(-0.0);
+  const double* out = reinterpret_cast<const double*>(g.out);
+  for (std::size_t b0 = i0; b0 < i1; b0 += block) {
+    const std::size_t b1 = std::min(i1, b0 + block);
+    alignas(64) double sums[block][16];  // per grain: the zmm and ymm parts
+    __m512d a = _mm512_setzero_pd();
+    __m256d h = _mm256_setzero_pd();
+    std::size_t slot = 0;
+    const std::uint32_t e1 = g.list_start[b1];
+    for (std::uint32_t e = g.list_start[b0]; e < e1; ++e) {
+      const std::uint32_t x = g.list[e];
+      if (e + kGatherPrefetch < e1) __builtin_prefetch(out + stride * (g.list[e + kGatherPrefetch] & kPairOf));
+      const double* r = out + stride * (x & kPairOf);
+      const __mmask8 rev = static_cast<__mmask8>(0u - (x >> 30 & 1u));  // all lanes when subtracted
+      const __m512d v = _mm512_maskz_loadu_pd(lo, r);
+      a = _mm512_add_pd(a, _mm512_mask_xor_pd(v, rev & 0x3f, v, sign));
+      _mm512_store_pd(sums[slot], a);
+      if constexpr (Frictional) {
+        const __m256d w = _mm256_loadu_pd(r + 8);
+        h = _mm256_add_pd(h, _mm256_mask_xor_pd(w, rev & 0xe, w, _mm512_castpd512_pd256(sign)));
+        _mm256_store_pd(sums[slot] + 8, h);
+      }
+      const __mmask8 keep = static_cast<__mmask8>((x >> 31) - 1u);  // none after the grain's last entry
+      a = _mm512_maskz_mov_pd(keep, a);
+      h = _mm256_maskz_mov_pd(keep, h);
+      slot += x >> 31;
+    }
+    for (std::size_t i = b0; i < b1; ++i) {
+      const double* s = sums[i - b0];
+      g.force[i] = {s[0], s[1], s[2]};
+      g.fdn[i] = {s[3], s[4], s[5]};
+      if constexpr (Frictional) {
+        g.torque[i] = {s[6], s[7], s[8]};
+        g.ftan[i] = {s[9], s[10], s[11]};
+      }
+    }
+  }
+}
+}  // namespace
+}  // namespace avx512
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+namespace {
+constexpr int kW = 4;  // one ymm register
+using vd = double __attribute__((vector_size(32)));
+using vl = std::int64_t __attribute__((vector_size(32)));
+using vu = std::uint32_t __attribute__((vector_size(16)));
+using vi = std::int32_t __attribute__((vector_size(16)));
+inline vd vsqrt(vd x) { return reinterpret_cast<vd>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x))); }
+// As in the AVX-512 region: four masked 32-byte loads and a 4 × 4 transpose.
+inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
+  const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
+  const __m256d q0 = _mm256_maskload_pd(base + slot3[0], xyz), q1 = _mm256_maskload_pd(base + slot3[1], xyz);
+  const __m256d q2 = _mm256_maskload_pd(base + slot3[2], xyz), q3 = _mm256_maskload_pd(base + slot3[3], xyz);
+  const __m256d xz01 = _mm256_unpacklo_pd(q0, q1), y01 = _mm256_unpackhi_pd(q0, q1);
+  const __m256d xz23 = _mm256_unpacklo_pd(q2, q3), y23 = _mm256_unpackhi_pd(q2, q3);
+  x = reinterpret_cast<vd>(_mm256_permute2f128_pd(xz01, xz23, 0x20));
+  y = reinterpret_cast<vd>(_mm256_permute2f128_pd(y01, y23, 0x20));
+  z = reinterpret_cast<vd>(_mm256_permute2f128_pd(xz01, xz23, 0x31));
+}
+inline bool any(vi m) { return _mm_movemask_epi8(reinterpret_cast<__m128i>(m)) != 0; }
+// 4 × 4 transpose of c[0 … 3]: row l = (c[0][l], …, c[3][l]).
+inline void transpose4(const vd* c, __m256d (&row)[4]) {
+  const __m256d c0 = reinterpret_cast<__m256d>(c[0]), c1 = reinterpret_cast<__m256d>(c[1]);
+  const __m256d c2 = reinterpret_cast<__m256d>(c[2]), c3 = reinterpret_cast<__m256d>(c[3]);
+  const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
+  const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
+  row[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  row[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  row[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  row[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+// Lane l of the C vectors c goes to doubles out[C·l … C·l + C − 1] (PairForce records; C = 6 or 12).
+template <int C>
+inline void store_records(double* out, const vd (&c)[C]) {
+  __m256d row[4];
+  for (int b = 0; b + 4 <= C; b += 4) {
+    transpose4(c + b, row);
+    for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out + C * l + b, row[l]);
+  }
+  if constexpr (C == 6) {
+    const __m256d c4 = reinterpret_cast<__m256d>(c[4]), c5 = reinterpret_cast<__m256d>(c[5]);
+    const __m256d even = _mm256_unpacklo_pd(c4, c5), odd = _mm256_unpackhi_pd(c4, c5);  // lanes 0 | 2, 1 | 3
+    _mm_storeu_pd(out + 4, _mm256_castpd256_pd128(even));
+    _mm_storeu_pd(out + 6 + 4, _mm256_castpd256_pd128(odd));
+    _mm_storeu_pd(out + 12 + 4, _mm256_extractf128_pd(even, 1));
+    _mm_storeu_pd(out + 18 + 4, _mm256_extractf128_pd(odd, 1));
+  }
+}
+#include "pair_kernel_simd.inc"
+}  // namespace
+}  // namespace avx2
+#pragma GCC pop_options
+
+template <bool Frictional>
+HookeKernel<Frictional> hooke_kernel(SimdPath path) {
+  switch (path) {
+    case SimdPath::avx512:
+      return avx512::hooke_pairs<Frictional>;
+    case SimdPath::avx2:
+      return avx2::hooke_pairs<Frictional>;
+    case SimdPath::scalar:
+      break;
+  }
+  return nullptr;
+}
+template HookeKernel<false> hooke_kernel<false>(SimdPath);
+template HookeKernel<true> hooke_kernel<true>(SimdPath);
+
+void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
+                 std::vector<std::uint32_t>& list_start) {
+  if (nl.size() >= kRev) throw std::length_error("gather_list: more than 2^30 pairs");
+  const auto m = static_cast<std::uint32_t>(nl.size());
+  list.clear();
+  list_start.resize(n + 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    list_start[i] = static_cast<std::uint32_t>(list.size());
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) list.push_back(k);
+    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q) list.push_back(nl.rev_pair[q] | kRev);
+    if (list.size() == list_start[i]) list.push_back(m);  // the zero record
+    list.back() |= kLast;
+  }
+  list_start[n] = static_cast<std::uint32_t>(list.size());
+}
+
+template <bool Frictional>
+GatherKernel<Frictional> gather_kernel(SimdPath path) {
+  return path == SimdPath::avx512 ? avx512::gather_grains<Frictional> : nullptr;
+}
+template GatherKernel<false> gather_kernel<false>(SimdPath);
+template GatherKernel<true> gather_kernel<true>(SimdPath);
+
+SimdPath cpu_simd_path() {
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
+    return SimdPath::avx512;
+  if (__builtin_cpu_supports("avx2")) return SimdPath::avx2;
+  return SimdPath::scalar;
+}
+
+const char* name(SimdPath path) {
+  switch (path) {
+    case SimdPath::avx512:
+      return "avx512";
+    case SimdPath::avx2:
+      return "avx2";
+    case SimdPath::scalar:
+      break;
+  }
+  return "scalar";
+}
+
+}  // namespace dem::pairs

@@ -1,0 +1,134 @@
+// The SIMD pair kernels (AVX-512, AVX2; Hooke law) against the scalar one: a dense pile, frictional and
+// frictionless, run for a few hundred steps with each kernel must give bitwise the same positions, velocities,
+// spins, contact history and energy audit. The run has grain–grain and grain–bed contacts, sliding contacts at
+// the Coulomb cap and contacts opening, each checked to occur.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dem/integrator.hpp"
+#include "dem/setup.hpp"
+
+using namespace dem;
+
+namespace {
+
+// A dense pile: 432 grains on a jittered simple cubic lattice of spacing 0.995 d (12 layers of 6 × 6, six
+// touching neighbours each), the lowest layer pressed into the rough bed, with random velocities and spins: its
+// contacts slide at the Coulomb cap, open and close.
+Scene pile_scene(double mu) {
+  Scene sc;
+  sc.n = 432;
+  sc.cell_x = sc.cell_y = 5.97;
+  sc.mu = mu;
+  validate(sc);
+  return sc;
+}
+
+State dense_pile(const Scene& sc) {
+  State s;
+  s.n = sc.n;
+  s.box = Box{sc.cell_x, sc.cell_y};
+  s.bed = make_bed(s.box, 3);
+  auto noise = [](double x) {  // deterministic pseudo-random number in [−0.5, 0.5)
+    const double y = 43758.5453 * std::sin(12.9898 * x);
+    return y - std::floor(y) - 0.5;
+  };
+  for (int g = 0; g < sc.n; ++g) {
+    const double h = 0.995;
+    const Vec3 lattice{h * (g % 6), h * (g / 6 % 6), 0.93 + h * (g / 36)};
+    const double x = g + 0.5;
+    s.pos.push_back(lattice + 0.01 * Vec3{noise(x), noise(x + 0.1), noise(x + 0.2)});
+    s.vel.push_back(0.3 * Vec3{noise(x + 0.3), noise(x + 0.4), noise(x + 0.5)});
+    if (!sc.frictionless()) s.omega.push_back(4.0 * Vec3{noise(x + 0.6), noise(x + 0.7), noise(x + 0.8)});
+  }
+  return s;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+struct Seen {
+  std::int64_t bed = 0, sliding = 0, opened = 0, grain = 0;
+};
+
+// Runs `steps` steps with the scalar kernel and with `kernel`, comparing everything after every step. False when
+// this CPU lacks `kernel`.
+bool expect_kernel_matches_scalar(double mu, PairKernel kernel, const char* name, int steps, Seen& seen) {
+  const Scene sc = pile_scene(mu);
+  auto ref = make_simulation(sc, dense_pile(sc), SimOptions{.pair_kernel = PairKernel::scalar});
+  auto sim = make_simulation(sc, dense_pile(sc), SimOptions{.pair_kernel = kernel});
+  EXPECT_STREQ(ref->pair_kernel(), "scalar");
+  if (std::string(sim->pair_kernel()) != name) return false;
+  std::set<std::pair<std::uint32_t, std::uint32_t>> touching;
+  for (int step = 0; step < steps; ++step) {
+    ref->step();
+    sim->step();
+    const State &a = ref->state(), &b = sim->state();
+    if (testing::Test::HasFailure()) return true;  // report the first step that differs
+    EXPECT_TRUE(same_bits(a.pos, b.pos)) << "positions, step " << a.step;
+    EXPECT_TRUE(same_bits(a.vel, b.vel)) << "velocities, step " << a.step;
+    EXPECT_TRUE(same_bits(a.omega, b.omega)) << "spins, step " << a.step;
+    EXPECT_TRUE(same_bits(a.id, b.id));
+    EXPECT_TRUE(same_bits(a.history.keys, b.history.keys)) << "history keys, step " << a.step;
+    EXPECT_TRUE(same_bits(a.history.xi, b.history.xi)) << "history, step " << a.step;
+    const Energies ea = ref->energies(), eb = sim->energies();
+    EXPECT_TRUE(same_bits(ea.kinetic, eb.kinetic)) << "step " << a.step;
+    EXPECT_TRUE(same_bits(ea.elastic, eb.elastic)) << "step " << a.step;
+    EXPECT_TRUE(same_bits(a.dissipated.normal_dashpot, b.dissipated.normal_dashpot)) << "step " << a.step;
+    EXPECT_TRUE(same_bits(a.dissipated.tangential_dashpot, b.dissipated.tangential_dashpot)) << "step " << a.step;
+    EXPECT_TRUE(same_bits(a.dissipated.coulomb, b.dissipated.coulomb)) << "step " << a.step;
+    EXPECT_EQ(ref->contact_count(), sim->contact_count());
+    EXPECT_TRUE(same_bits(ref->max_overlap(), sim->max_overlap()));
+    EXPECT_TRUE(same_bits(ref->bed_force_z(), sim->bed_force_z()));
+    const std::vector<Contact> contacts = sim->contacts();  // the per-pair results: f_n, F_t, Δs_t
+    EXPECT_TRUE(same_bits(ref->contacts(), contacts)) << "contacts, step " << a.step;
+    // What the run exercised.
+    std::set<std::pair<std::uint32_t, std::uint32_t>> now;
+    for (const Contact& c : contacts) {
+      now.insert({c.i, c.j});
+      if (c.j >= static_cast<std::uint32_t>(sc.n))
+        ++seen.bed;
+      else
+        ++seen.grain;
+      if (mu > 0 && norm2(c.ft) >= mu * mu * c.fn * c.fn * (1 - 1e-9) && norm2(c.xi) > 0) ++seen.sliding;
+    }
+    for (const auto& c : touching) seen.opened += now.count(c) == 0;
+    touching = std::move(now);
+  }
+  return true;
+}
+
+void check_both_kernels(double mu) {
+  int ran = 0;
+  for (const auto& [kernel, name] : {std::pair{PairKernel::avx512, "avx512"}, std::pair{PairKernel::avx2, "avx2"}}) {
+    SCOPED_TRACE(name);
+    Seen seen;
+    if (!expect_kernel_matches_scalar(mu, kernel, name, 300, seen)) continue;
+    ++ran;
+    EXPECT_GT(seen.grain, 100000);
+    EXPECT_GT(seen.bed, 100);
+    EXPECT_GT(seen.opened, 100);
+    if (mu > 0) {
+      EXPECT_GT(seen.sliding, 1000);
+    }
+    std::printf("%s, mu = %g: contact-steps %lld grain-grain, %lld grain-bed, %lld sliding; %lld openings\n", name, mu,
+                static_cast<long long>(seen.grain), static_cast<long long>(seen.bed),
+                static_cast<long long>(seen.sliding), static_cast<long long>(seen.opened));
+  }
+  if (ran == 0) GTEST_SKIP() << "this CPU has neither AVX-512 nor AVX2";
+}
+
+TEST(SimdKernel, FrictionalPileBitwiseEqualToScalar) { check_both_kernels(0.5); }
+
+TEST(SimdKernel, FrictionlessPileBitwiseEqualToScalar) { check_both_kernels(0.0); }
+
+}  // namespace
