@@ -251,7 +251,10 @@ class SimulationImpl final : public Simulation {
   void resize_pairs() {
     const std::size_t m = nl_.size();
     out_.assign(m + 1, {});  // the last record stays zero (pairs::gather_list)
-    if (gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_);
+    // The SIMD gather pays where rows are long (dense piles); with few pairs per grain (a falling gas) it costs
+    // more than the scalar one (same results).
+    use_gather_ = gather_ && m >= 2 * n_;
+    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_);
     fn_.assign(m, 0.0);
     fdn_grain_.assign(n_, Vec3{});
     if constexpr (Frictional) ftan_grain_.assign(n_, Vec3{});
@@ -376,7 +379,7 @@ class SimulationImpl final : public Simulation {
                                           nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
                                           gather_start_.data(), force_.data(),        fdn_grain_.data(),
                                           torque_.data(),       ftan_grain_.data()};
-    const pairs::GatherKernel<Frictional> gather = gather_;
+    const pairs::GatherKernel<Frictional> gather = use_gather_ ? gather_ : nullptr;
     const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < ngb; ++b) {
@@ -435,7 +438,8 @@ class SimulationImpl final : public Simulation {
   bool par_ = false, sort_ = false;
   pairs::SimdPath simd_ = pairs::SimdPath::scalar;
   pairs::HookeKernel<Frictional> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
-  pairs::GatherKernel<Frictional> gather_ = nullptr;  // SIMD pair kernel, or nullptr (scalar only)
+  pairs::GatherKernel<Frictional> gather_ = nullptr;
+  bool use_gather_ = false;  // gather_ for the current neighbour list  // SIMD pair kernel, or nullptr (scalar only)
   NeighborList nl_;
   std::vector<Vec3> force_, torque_;
   std::vector<pairs::PairForce<Frictional>> out_;  // per pair: forces and torque (gathered per grain)

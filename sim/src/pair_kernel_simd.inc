@@ -1,6 +1,6 @@
 // The Hooke pair kernel, written once with GCC vector extensions over a vector `vd` of kW doubles (one pair per
 // lane). pair_kernels_simd.cpp includes this file twice, inside an AVX-512 (kW = 8) and an AVX2 (kW = 4) target
-// region, after that ISA's types (vd, vl, vu, vi), vsqrt(), gather_xyz() and any(). It is
+// region, after that ISA's types (vd, vl, vu, vi), vsqrt(), gather_xyz(), any() and all(). It is
 // scalar_pairs<Frictional, LawKind::hooke> (pair_kernels.hpp) operation for operation: the same IEEE adds,
 // multiplies, divides and square roots in the same order (no FMA: this library is compiled with
 // -ffp-contract=off), the branches of the scalar code turned into lane selects. So every pair force, Δs_t and
@@ -97,6 +97,17 @@ template <bool Frictional>
   d.y = d.y > 0.5 * ly ? d.y - ly : (d.y < -0.5 * ly ? d.y + ly : d.y);
   const vd r2 = dot(d, d);
   const vl open = r2 >= one;  // not touching: all outputs zero, Δs_t dropped
+  if (all(open)) {  // common in a dilute gas: only zeros and the energy of opening contacts (as below)
+    if constexpr (Frictional) {
+      const V3 xi = load3(a.xi + k);
+      const vd xi2 = dot(xi, xi);
+      if (a.update) acc.d_coulomb = xi2 != zero ? acc.d_coulomb + 0.5 * f * p.kt * xi2 : acc.d_coulomb;
+      store3(a.xi + k, zero3);
+    }
+    std::memset(static_cast<void*>(a.out + k), 0, kW * sizeof(a.out[0]));
+    std::memset(a.fn + k, 0, kW * sizeof(double));
+    return;
+  }
   acc.contacts -= ~open;
   const vd r = vsqrt(r2);
   const V3 nrm = (1.0 / r) * d;

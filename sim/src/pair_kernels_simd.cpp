@@ -48,6 +48,7 @@ inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
   z = reinterpret_cast<vd>(_mm512_shuffle_f64x2(z03, z47, 0x44));
 }
 inline bool any(vi m) { return _mm256_movemask_epi8(reinterpret_cast<__m256i>(m)) != 0; }
+inline bool all(vl m) { return _mm512_movepi64_mask(reinterpret_cast<__m512i>(m)) == 0xff; }
 // The lanes of four vectors as 4-tuples: u[l] = (c[0][l], …, c[3][l] | c[0][l + 4], …, c[3][l + 4]), l < 4.
 inline void tuples4(const __m512d* c, __m512d (&u)[4]) {
   const __m512d t0 = _mm512_unpacklo_pd(c[0], c[1]), t1 = _mm512_unpackhi_pd(c[0], c[1]);  // lanes 0, 2, 4, 6
@@ -161,6 +162,7 @@ inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
   z = reinterpret_cast<vd>(_mm256_permute2f128_pd(xz01, xz23, 0x31));
 }
 inline bool any(vi m) { return _mm_movemask_epi8(reinterpret_cast<__m128i>(m)) != 0; }
+inline bool all(vl m) { return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) == 0xf; }
 // 4 × 4 transpose of c[0 … 3]: row l = (c[0][l], …, c[3][l]).
 inline void transpose4(const vd* c, __m256d (&row)[4]) {
   const __m256d c0 = reinterpret_cast<__m256d>(c[0]), c1 = reinterpret_cast<__m256d>(c[1]);

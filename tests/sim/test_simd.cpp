@@ -127,6 +127,40 @@ void check_both_kernels(double mu) {
   if (ran == 0) GTEST_SKIP() << "this CPU has neither AVX-512 nor AVX2";
 }
 
+// A dilute falling gas: most groups of candidate pairs have no contact at all (the kernels' shortcut for them).
+TEST(SimdKernel, DiluteGasBitwiseEqualToScalar) {
+  Scene sc;
+  sc.n = 400;
+  sc.cell_x = sc.cell_y = 6;
+  sc.phi_initial = 0.13;
+  sc.initial_ke = 2.0;
+  validate(sc);
+  int ran = 0;
+  for (const PairKernel kernel : {PairKernel::avx512, PairKernel::avx2}) {
+    auto ref = make_simulation(sc, make_initial_state(sc), SimOptions{.pair_kernel = PairKernel::scalar});
+    auto sim = make_simulation(sc, make_initial_state(sc), SimOptions{.pair_kernel = kernel});
+    if (std::string(sim->pair_kernel()) == "scalar") continue;
+    ++ran;
+    std::int64_t contacts = 0;
+    for (int step = 0; step < 2000; ++step) {
+      ref->step();
+      sim->step();
+      contacts += sim->contact_count();
+    }
+    SCOPED_TRACE(sim->pair_kernel());
+    EXPECT_GT(contacts, 100);
+    EXPECT_TRUE(same_bits(ref->state().pos, sim->state().pos));
+    EXPECT_TRUE(same_bits(ref->state().vel, sim->state().vel));
+    EXPECT_TRUE(same_bits(ref->state().omega, sim->state().omega));
+    EXPECT_TRUE(same_bits(ref->state().history.xi, sim->state().history.xi));
+    EXPECT_TRUE(same_bits(ref->state().dissipated.coulomb, sim->state().dissipated.coulomb));
+    EXPECT_TRUE(same_bits(ref->state().dissipated.tangential_dashpot, sim->state().dissipated.tangential_dashpot));
+    EXPECT_TRUE(same_bits(ref->state().dissipated.normal_dashpot, sim->state().dissipated.normal_dashpot));
+    EXPECT_TRUE(same_bits(ref->energies().elastic, sim->energies().elastic));
+  }
+  if (ran == 0) GTEST_SKIP() << "this CPU has neither AVX-512 nor AVX2";
+}
+
 TEST(SimdKernel, FrictionalPileBitwiseEqualToScalar) { check_both_kernels(0.5); }
 
 TEST(SimdKernel, FrictionlessPileBitwiseEqualToScalar) { check_both_kernels(0.0); }
