@@ -14,7 +14,7 @@
 namespace dem::pairs {
 
 // Pair k of a block adds its energy terms to lane k mod kLanes; the lanes are added in lane order at the end of
-// the block (PairSums::reduce). The SIMD kernels hold one lane per vector element (8 with AVX-512, 2 × 4 with
+// the block (reduce()). The SIMD kernels hold one lane per vector element (8 with AVX-512, 2 × 4 with
 // AVX2), so every kernel sums in this same order and the energy audit is identical whichever path runs. The
 // trajectory does not depend on these sums.
 constexpr std::size_t kLanes = 8;
