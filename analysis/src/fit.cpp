@@ -213,6 +213,25 @@ std::vector<double> weights_of(const FitData& d, const FitOptions& opt) {
   return w;
 }
 
+// Eq. 6: g = prefactor · x^−α, parameters (α, prefactor).
+const ModelFn power_law = [](double x, const std::vector<double>& p, std::vector<double>* g) {
+  const double v = p[1] * std::pow(x, -p[0]);
+  if (g) {
+    (*g)[0] = -v * std::log(x);
+    (*g)[1] = std::pow(x, -p[0]);
+  }
+  return v;
+};
+
+// Eq. 7 at a given exponent: z_∞ = c0 and b = c1 by weighted linear least squares on u = x^−α (x = k_n / k_ref);
+// returns χ² (infinite when degenerate).
+double stiffness_at_exponent(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& w,
+                             double alpha, double& c0, double& c1) {
+  std::vector<double> u;
+  for (double v : x) u.push_back(std::pow(v, -alpha));
+  return linear2(u, y, w, c0, c1);
+}
+
 }  // namespace
 
 FitResult fit_rdf(const FitData& all, double lo, double hi, const FitOptions& opt) {
@@ -237,15 +256,7 @@ FitResult fit_rdf(const FitData& all, double lo, double hi, const FitOptions& op
     c0 = std::log(d.y[0]);
     c1 = -0.5;
   }
-  const ModelFn model = [](double x, const std::vector<double>& p, std::vector<double>* g) {
-    const double v = p[1] * std::pow(x, -p[0]);
-    if (g) {
-      (*g)[0] = -v * std::log(x);
-      (*g)[1] = std::pow(x, -p[0]);
-    }
-    return v;
-  };
-  return run_fit("rdf", {"alpha", "prefactor"}, model, d, {-c1, std::exp(c0)}, {false, false}, opt);
+  return run_fit("rdf", {"alpha", "prefactor"}, power_law, d, {-c1, std::exp(c0)}, {false, false}, opt);
 }
 
 FitResult fit_rdf_poisson(const RdfBins& all, double lo, double hi, const FitOptions& opt) {
@@ -291,21 +302,13 @@ FitResult fit_rdf_poisson(const RdfBins& all, double lo, double hi, const FitOpt
   double alpha = -c1, pref = 0, expected = 0;
   for (std::size_t k = 0; k < x.size(); ++k) expected += std::pow(x[k], -alpha) / s[k];
   pref = sum_pairs / expected;
-  const ModelFn model = [](double xv, const std::vector<double>& p, std::vector<double>* g) {
-    const double v = p[1] * std::pow(xv, -p[0]);
-    if (g) {
-      (*g)[0] = -v * std::log(xv);
-      (*g)[1] = std::pow(xv, -p[0]);
-    }
-    return v;
-  };
   FitResult r;
   bool converged = false;
   int iterations = 0;
   for (int round = 0; round < 100 && !converged; ++round) {
     d.sigma.assign(x.size(), 0);
     for (std::size_t k = 0; k < x.size(); ++k) d.sigma[k] = std::sqrt(pref * std::pow(x[k], -alpha) * s[k]);
-    r = run_fit("rdf", {"alpha", "prefactor"}, model, d, {alpha, pref}, {false, false}, opt);
+    r = run_fit("rdf", {"alpha", "prefactor"}, power_law, d, {alpha, pref}, {false, false}, opt);
     iterations += r.iterations;
     converged = std::abs(r.values[0] - alpha) <= 1e-10 * (1 + std::abs(alpha)) &&
                 std::abs(r.values[1] - pref) <= 1e-10 * std::abs(pref);
@@ -340,10 +343,8 @@ FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, co
   const auto w = weights_of(d, opt);
   double best = INFINITY, z0 = d.y[0], b0 = 0, a0 = fix_exponent.value_or(0.5);
   auto try_alpha = [&](double al) {
-    std::vector<double> u;
-    for (double x : s.x) u.push_back(std::pow(x, -al));
     double c0 = 0, c1 = 0;
-    const double chi = linear2(u, d.y, w, c0, c1);
+    const double chi = stiffness_at_exponent(s.x, d.y, w, al, c0, c1);
     if (chi < best) {
       best = chi;
       z0 = c0;
@@ -390,12 +391,12 @@ ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma, cons
   for (double k : d.x) lsum += std::log(k);
   const double kref = std::exp(lsum / static_cast<double>(d.x.size()));  // as in fit_stiffness: b = O(z − z_∞)
   const auto w = weights_of(d, opt);
+  std::vector<double> xs;
+  for (double k : d.x) xs.push_back(k / kref);
   // χ²(α_n) with z_∞ and b solved exactly; z_∞ and ã = b k_ref^α returned through the pointers.
   auto chi2_at = [&](double al, double* zinf, double* a) {
-    std::vector<double> u;
-    for (double k : d.x) u.push_back(std::pow(k / kref, -al));
     double c0 = 0, c1 = 0;
-    const double chi = linear2(u, d.y, w, c0, c1);
+    const double chi = stiffness_at_exponent(xs, d.y, w, al, c0, c1);
     if (!std::isfinite(chi)) throw FitError("stiffness: the k_n values do not determine z_inf and a");
     if (zinf) *zinf = c0;
     if (a) *a = c1 * std::pow(kref, al);
