@@ -1,7 +1,10 @@
 #include "dem/h5io.hpp"
 
 #include <hdf5.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <cstdio>
 #include <cstring>
@@ -241,11 +244,35 @@ void write_file(hid_t file, const OutputData& d) {
 
 }  // namespace
 
+// Removes `path.tmp.<pid>` files left by writers that were killed (SIGKILL, OOM, node loss) between create and
+// rename: those whose <pid> is not a live process on this machine. A live writer's file is never touched. Why here:
+// a resumed run (--resume) writes the same checkpoint and output names, so it is the one that can tidy up after the
+// killed attempt. Assumes, as the pipeline guarantees, that one path is written from one machine at a time.
+void remove_stale_temporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const std::string prefix = p.filename().string() + ".tmp.";
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::stol(digits);
+    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    std::error_code rm;
+    fs::remove(it->path(), rm);
+  }
+}
+
 namespace {
 // Creates `path` through a temporary file: `body(file)` fills it; flush, close, fsync, rename.
 template <class Body>
 void write_atomically(const std::string& path, Body&& body) {
   namespace fs = std::filesystem;
+  remove_stale_temporaries(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   try {

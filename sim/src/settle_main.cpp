@@ -249,6 +249,7 @@ int main(int argc, char** argv) {
   if (!checkpoint_path.empty()) {
     std::error_code ec;
     std::filesystem::remove(checkpoint_path, ec);  // the output is complete; a re-run with --resume is a no-op
+    dem::remove_stale_temporaries(checkpoint_path);  // a checkpoint write cut short by SIGKILL in an earlier attempt
   }
   std::cerr << "settle: " << record.stop_reason << " after " << (st.step - record.first_step) << " steps, "
             << record.wall_seconds << " s wall, KE/grain " << sim->kinetic_energy() << ", " << sim->contact_count()

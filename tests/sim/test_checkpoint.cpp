@@ -8,6 +8,11 @@
 #include <random>
 #include <sstream>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "dem/h5io.hpp"
+
 #include "h5compare.hpp"
 #include "test_support.hpp"
 
@@ -85,6 +90,32 @@ TEST_P(Checkpoint, KilledAtRandomMomentsAndResumedIsByteIdentical) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, Checkpoint, ::testing::Values(1, 2));
+
+// A SIGKILL between create and rename leaves `X.tmp.<pid>`; the next writer of X (a resumed run) removes it, but
+// never the temporary file of a live writer, its own, or a name that only looks similar.
+TEST(StaleTemporaries, DeadWritersFilesAreRemovedLiveOnesKept) {
+  const fs::path dir = fs::temp_directory_path() / ("silbert_stale_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // reaped: its pid names no process now
+  const std::string base = (dir / "ck.h5").string();
+  const std::string dead = base + ".tmp." + std::to_string(child);
+  const std::string own = base + ".tmp." + std::to_string(::getpid());
+  const std::string live = base + ".tmp." + std::to_string(::getppid());
+  const std::string other = (dir / "out.h5").string() + ".tmp." + std::to_string(child);
+  const std::string odd = base + ".tmp.12ab";
+  for (const auto& f : {dead, own, live, other, odd}) std::ofstream(f) << "x";
+  dem::remove_stale_temporaries(base);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(own));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other)) << "another output's temporary file is not this writer's to judge";
+  EXPECT_TRUE(fs::exists(odd));
+  fs::remove_all(dir);
+}
 
 TEST(CheckpointInput, CorruptedCheckpointIsRefused) {
   const fs::path dir = fs::temp_directory_path() / ("silbert_ckbad_" + std::to_string(::getpid()));

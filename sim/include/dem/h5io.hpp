@@ -27,6 +27,9 @@ struct OutputData {
 // Writes `path` through a temporary file in the same directory, renamed into place at the end.
 // Throws std::runtime_error (I/O) on failure, leaving nothing at `path`.
 void write_output(const std::string& path, const OutputData& data);
+// Removes `path.tmp.<pid>` files whose writer is no longer alive (killed between create and rename); called by every
+// atomic write and by settle when it removes a finished run's checkpoint.
+void remove_stale_temporaries(const std::string& path);
 
 struct LoadedState {
   State state;
