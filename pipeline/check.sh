@@ -28,8 +28,9 @@ BIN=${BIN:-build/bin}
 PLAN=$RUNS/plan/$PROFILE
 TARGETS=paper_targets/targets.json
 [ -f "$PLAN/points.tsv" ] || { echo "check.sh: no plan for profile $PROFILE ($PLAN/points.tsv); run make results PROFILE=$PROFILE" >&2; exit 2; }
-# targets are graded against the anchor tolerances when the profile is the anchor one
-TOLP=$PROFILE
+# targets are graded against the profile's own tolerances; TOLERANCES=NAME grades an evidence profile (e.g.
+# height) against another profile's (e.g. reduced)
+TOLP=${TOLERANCES:-$PROFILE}
 
 # ---- bundle: every point with its measurement, rdf fit and runs (with CPU seconds), every series fit ------
 BUNDLE=$PLAN/bundle.json

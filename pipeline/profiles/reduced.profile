@@ -14,9 +14,11 @@
 # k_n d/mg >> 1, where Eq. 7 applies) with ke_stop = 1e-8 (2e5/k_n)^(3/4) above 2e5 (the paper lowers the
 # threshold for stiff grains). run.max_overlap is only the numerical guard: raised for soft grains and dilute
 # starts, whose impacts are hard; it does not change a run that does not trip it.
-# Seeds: 2 per point for the mu and frictionless k_n sweeps; 1 for the four frictional k_n sweeps and the
-# phi_i sweep (their k_n = 2e5 / phi_i = 0.13 points reuse seed 1 of the mu sweeps); the Eq. 9 targets pass
-# by 10x their tolerance with one seed (block error bars within a run), and the 60-minute budget needs it.
+# Seeds: 2 per point for the mu sweeps and all five k_n sweeps (their k_n = 2e5 points reuse the runs of the mu
+# sweeps where those exist); the four frictional k_n sweeps had 1 seed until 2026-12-12, when the Eq. 7 exponent
+# at mu = 10, eps = 0.26 failed on one seed per k_n: seed 2 was added to all four alike. 1 seed for the phi_i
+# sweep (its phi_i = 0.13 point reuses seed 1 of the mu sweep): the Eq. 9 targets pass by 10x their tolerance
+# with one seed (block error bars within a run).
 # Step cap: run.max_steps = 2e6 sqrt(k_n/2e5) (the collision time scales as 1/sqrt(k_n)), 1.5x the longest run
 # that reached ke_stop (1.32e6 scaled steps, k_n = 2e4, mu = 0). Some frictional piles never reach ke_stop:
 # with no rolling resistance a few grains keep rolling/spinning at KE ~ 1e-7..1e-6 mgd per grain while the
@@ -28,8 +30,8 @@ seeds 1 2
 sweep mu_e0.88        2,3,4,5,6,8  contact.mu  0 0.05 0.1 0.2 0.3 0.5 1 10  ; contact.restitution=0.88
 sweep mu_e0.26        2,3          contact.mu  0 0.1 0.3 0.5 1 10  ; contact.restitution=0.26
 sweep kn_mu0_e0.88    7a  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=0 contact.restitution=0.88
-sweep kn_mu0.5_e0.88  7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=0.5 contact.restitution=0.88 seeds=1
-sweep kn_mu0.5_e0.50  7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=0.5 contact.restitution=0.50 seeds=1
-sweep kn_mu0.5_e0.26  7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=0.5 contact.restitution=0.26 seeds=1
-sweep kn_mu10_e0.26   7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=10 contact.restitution=0.26 seeds=1
+sweep kn_mu0.5_e0.88  7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=0.5 contact.restitution=0.88
+sweep kn_mu0.5_e0.50  7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=0.5 contact.restitution=0.50
+sweep kn_mu0.5_e0.26  7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=0.5 contact.restitution=0.26
+sweep kn_mu10_e0.26   7b  contact.kn+run.ke_stop+run.max_overlap+run.max_steps  2e4+1e-8+0.15+632456 6e4+1e-8+0.1+1095445 2e5+1e-8+0.05+2000000 6e5+4.4e-9+0.05+3464102 2e6+1.8e-9+0.05+6324555  ; contact.mu=10 contact.restitution=0.26
 sweep phii_mu0.5_e0.88 9  packing.phi_initial+run.max_overlap  0.02+0.2 0.05+0.15 0.13+0.05 0.2+0.05 0.3+0.05  ; contact.mu=0.5 contact.restitution=0.88 seeds=1
