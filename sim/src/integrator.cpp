@@ -41,7 +41,9 @@ pairs::SimdPath choose_simd_path(PairKernel want) {
   return std::min(path, pairs::cpu_simd_path());
 }
 
-template <bool Frictional, LawKind L>
+// Audit: the energy audit (integrator.hpp) is computed; without it the pair records, the gather and the KE loop
+// carry only what the trajectory needs (pairs::PairForce), and the trajectory is bitwise the same.
+template <bool Frictional, LawKind L, bool Audit>
 class SimulationImpl final : public Simulation {
  public:
   SimulationImpl(const Scene& scene, State s, SimOptions o, const Carry* carry)
@@ -54,8 +56,8 @@ class SimulationImpl final : public Simulation {
     sort_ = static_cast<std::int64_t>(n_) >= o.sort_min && n_ > 1;
     if constexpr (L == LawKind::hooke) {
       simd_ = choose_simd_path(o.pair_kernel);
-      kernel_ = pairs::hooke_kernel<Frictional>(simd_);
-      gather_ = pairs::gather_kernel<Frictional>(simd_);
+      kernel_ = pairs::hooke_kernel<Frictional, Audit>(simd_);
+      gather_ = pairs::gather_kernel<Frictional, Audit>(simd_);
     }
     force_.assign(n_, Vec3{});
     if constexpr (Frictional) {
@@ -200,6 +202,7 @@ class SimulationImpl final : public Simulation {
   Carry carry() const override { return Carry{force_, torque_, nl_.pos_at_build}; }
   double dt() const override { return dt_; }
   bool frictional() const override { return Frictional; }
+  bool energy_audit() const override { return Audit; }
   void rebuild_neighbors() override {
     const auto fp = out_;
     const auto fn = fn_;
@@ -256,8 +259,10 @@ class SimulationImpl final : public Simulation {
     use_gather_ = gather_ && m >= 2 * n_;
     if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_);
     fn_.assign(m, 0.0);
-    fdn_grain_.assign(n_, Vec3{});
-    if constexpr (Frictional) ftan_grain_.assign(n_, Vec3{});
+    if constexpr (Audit) {
+      fdn_grain_.assign(n_, Vec3{});
+      if constexpr (Frictional) ftan_grain_.assign(n_, Vec3{});
+    }
     sums_.assign((m + kPairBlock - 1) / kPairBlock, PairSums{});
   }
 
@@ -343,19 +348,19 @@ class SimulationImpl final : public Simulation {
 
   void compute_forces(bool update) {
     const std::size_t m = nl_.size();
-    const pairs::PairArgs<Frictional> args{
+    const pairs::PairArgs<Frictional, Audit> args{
         nl_.i_of.data(), nl_.j.data(), s_.pos.data(), s_.vel.data(), s_.omega.data(), s_.bed.data(),
         static_cast<std::uint32_t>(n_), s_.box, p_, dt_, update, out_.data(), fn_.data(), s_.history.xi.data()};
     const std::size_t nblocks = sums_.size();
     PairSums* sums = sums_.data();
-    const pairs::HookeKernel<Frictional> kernel = kernel_;
+    const pairs::HookeKernel<Frictional, Audit> kernel = kernel_;
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nblocks; ++b) {
       PairSums ps;
       const std::size_t k0 = b * kPairBlock, kend = std::min(m, k0 + kPairBlock);
       // The SIMD kernel does whole groups of pairs::kLanes pairs, the scalar one the rest (same results).
       const std::size_t k = kernel ? kernel(args, k0, kend, ps) : k0;
-      pairs::scalar_pairs<Frictional, L>(args, k, kend, ps);
+      pairs::scalar_pairs<Frictional, L, Audit>(args, k, kend, ps);
       sums[b] = ps;
     }
     pairs::PairTotals total;
@@ -370,29 +375,32 @@ class SimulationImpl final : public Simulation {
     }
     contacts_ = total.contacts;
     max_overlap_ = total.max_overlap;
-    elastic_ = total.elastic;
-    s_.dissipated.normal_dashpot += total.d_normal;
-    s_.dissipated.tangential_dashpot += total.d_tangential;
-    s_.dissipated.coulomb += total.d_coulomb;
+    if constexpr (Audit) {
+      elastic_ = total.elastic;
+      s_.dissipated.normal_dashpot += total.d_normal;
+      s_.dissipated.tangential_dashpot += total.d_tangential;
+      s_.dissipated.coulomb += total.d_coulomb;
+    }
     // Deterministic gather (pairs::scalar_gather).
-    const pairs::GatherArgs<Frictional> g{out_.data(),          nl_.row_start.data(), nl_.rev_start.data(),
-                                          nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
-                                          gather_start_.data(), force_.data(),        fdn_grain_.data(),
-                                          torque_.data(),       ftan_grain_.data()};
-    const pairs::GatherKernel<Frictional> gather = use_gather_ ? gather_ : nullptr;
+    const pairs::GatherArgs<Frictional, Audit> g{out_.data(),          nl_.row_start.data(), nl_.rev_start.data(),
+                                                 nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
+                                                 gather_start_.data(), force_.data(),        fdn_grain_.data(),
+                                                 torque_.data(),       ftan_grain_.data()};
+    const pairs::GatherKernel<Frictional, Audit> gather = use_gather_ ? gather_ : nullptr;
     const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < ngb; ++b) {
       const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
       if (gather) gather(g, i0, i1);
-      else pairs::scalar_gather<Frictional>(g, i0, i1);
+      else pairs::scalar_gather<Frictional, Audit>(g, i0, i1);
     }
   }
 
   // Mean KE per grain at full-step velocities. With `audit`, also completes the dissipation of this step:
   // the pair loop integrated the dashpot work with half-step velocities, F·v(t+δt/2) δt; the work the
   // integrator actually does is F·v(t+δt) δt to second order, and v(t+δt) − v(t+δt/2) = (δt/2) a, so the
-  // missing part is δt (δt/2) Σ_grains a·F_d (+ α·τ for the tangential force). Summed per grain here.
+  // missing part is δt (δt/2) Σ_grains a·F_d (+ α·τ for the tangential force). Summed per grain here. Without
+  // the audit (Audit = false) `audit` is ignored; the KE sum is the same sequence of adds either way.
   double compute_ke(bool audit = false) {
     const std::size_t nblocks = (n_ + kGrainBlock - 1) / kGrainBlock;
     ke_blocks_.resize(3 * nblocks);
@@ -405,11 +413,13 @@ class SimulationImpl final : public Simulation {
       for (std::size_t i = b * kGrainBlock; i < end; ++i) {
         sum += 0.5 * units::mass * norm2(s_.vel[i]);
         if constexpr (Frictional) sum += 0.5 * units::inertia * norm2(s_.omega[i]);
-        if (audit) {
-          Vec3 a = inv_m * force_[i];
-          a.z -= g;
-          corr_n += dot(a, fdn_grain_[i]);
-          if constexpr (Frictional) corr_t += dot(a, ftan_grain_[i]) + inv_i * norm2(torque_[i]);
+        if constexpr (Audit) {
+          if (audit) {
+            Vec3 a = inv_m * force_[i];
+            a.z -= g;
+            corr_n += dot(a, fdn_grain_[i]);
+            if constexpr (Frictional) corr_t += dot(a, ftan_grain_[i]) + inv_i * norm2(torque_[i]);
+          }
         }
       }
       partial[3 * b] = sum;
@@ -422,10 +432,12 @@ class SimulationImpl final : public Simulation {
       cn += partial[3 * b + 1];
       ct += partial[3 * b + 2];
     }
-    if (audit) {
-      const double w = dt_ * 0.5 * dt_;
-      s_.dissipated.normal_dashpot -= w * cn;
-      s_.dissipated.tangential_dashpot -= w * ct;
+    if constexpr (Audit) {
+      if (audit) {
+        const double w = dt_ * 0.5 * dt_;
+        s_.dissipated.normal_dashpot -= w * cn;
+        s_.dissipated.tangential_dashpot -= w * ct;
+      }
     }
     return n_ > 0 ? total / static_cast<double>(n_) : 0.0;
   }
@@ -437,14 +449,14 @@ class SimulationImpl final : public Simulation {
   std::size_t n_ = 0;
   bool par_ = false, sort_ = false;
   pairs::SimdPath simd_ = pairs::SimdPath::scalar;
-  pairs::HookeKernel<Frictional> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
-  pairs::GatherKernel<Frictional> gather_ = nullptr;
+  pairs::HookeKernel<Frictional, Audit> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
+  pairs::GatherKernel<Frictional, Audit> gather_ = nullptr;
   bool use_gather_ = false;  // gather_ for the current neighbour list  // SIMD pair kernel, or nullptr (scalar only)
   NeighborList nl_;
   std::vector<Vec3> force_, torque_;
-  std::vector<pairs::PairForce<Frictional>> out_;  // per pair: forces and torque (gathered per grain)
+  std::vector<pairs::PairForce<Frictional, Audit>> out_;  // per pair: forces and torque (gathered per grain)
   std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list)
-  // Dissipative parts for the energy audit: per pair, and gathered per grain.
+  // Dissipative parts for the energy audit, gathered per grain (empty without the audit).
   std::vector<Vec3> fdn_grain_, ftan_grain_;
   std::vector<double> fn_;
   std::vector<PairSums> sums_;
@@ -455,10 +467,15 @@ class SimulationImpl final : public Simulation {
   double max_overlap_ = 0;
 };
 
-template <bool F>
+template <bool F, bool A>
 std::unique_ptr<Simulation> make_with_friction(const Scene& sc, State s, SimOptions o, const Carry* c) {
-  if (sc.law == LawKind::hertz) return std::make_unique<SimulationImpl<F, LawKind::hertz>>(sc, std::move(s), o, c);
-  return std::make_unique<SimulationImpl<F, LawKind::hooke>>(sc, std::move(s), o, c);
+  if (sc.law == LawKind::hertz) return std::make_unique<SimulationImpl<F, LawKind::hertz, A>>(sc, std::move(s), o, c);
+  return std::make_unique<SimulationImpl<F, LawKind::hooke, A>>(sc, std::move(s), o, c);
+}
+template <bool A>
+std::unique_ptr<Simulation> make_with_audit(const Scene& sc, State s, SimOptions o, const Carry* c) {
+  if (sc.frictionless() && !o.force_general) return make_with_friction<false, A>(sc, std::move(s), o, c);
+  return make_with_friction<true, A>(sc, std::move(s), o, c);
 }
 
 Vec3 wrapped(Vec3 p, const Box& b) {
@@ -471,12 +488,11 @@ Vec3 wrapped(Vec3 p, const Box& b) {
 
 }  // namespace
 
-// The one place where the law and the friction variant are chosen.
+// The one place where the law, the friction variant and the energy-audit variant are chosen.
 std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options,
                                             const Carry* carry) {
-  if (scene.frictionless() && !options.force_general)
-    return make_with_friction<false>(scene, std::move(initial), options, carry);
-  return make_with_friction<true>(scene, std::move(initial), options, carry);
+  if (scene.energy_audit) return make_with_audit<true>(scene, std::move(initial), options, carry);
+  return make_with_audit<false>(scene, std::move(initial), options, carry);
 }
 
 Frame snapshot(const State& s) {
@@ -528,7 +544,7 @@ bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, Ru
   State& st = sim.state();
   auto observe = [&]() {
     rec.observations.push_back({st.step, st.time, sim.kinetic_energy(), sim.contact_count(), sim.max_overlap(),
-                                energy_residual(sim, rec)});
+                                sim.energy_audit() ? energy_residual(sim, rec) : NAN});
   };
   auto fail = [&](const std::string& what, std::size_t grain, const std::string& advice) {
     std::ostringstream o;

@@ -5,7 +5,8 @@
 // multiplies, divides and square roots in the same order (no FMA: this library is compiled with
 // -ffp-contract=off), the branches of the scalar code turned into lane selects. So every pair force, Δs_t and
 // energy term is bitwise the scalar one, and the energy sums too: lane l of the accumulators of sub-group h
-// holds the pairs k ≡ h·kW + l (mod kLanes), as in scalar_pairs.
+// holds the pairs k ≡ h·kW + l (mod kLanes), as in scalar_pairs. Audit = false leaves out the energy terms and
+// the audit-only parts of the records (fdn, ftan; PairForce), as scalar_pairs<…, false> does.
 
 // kW Vec3, one per lane.
 struct V3 {
@@ -71,13 +72,13 @@ struct Lanes {
 };
 
 // Pairs k … k + kW − 1.
-template <bool Frictional>
-[[gnu::always_inline]] inline void hooke_group(const PairArgs<Frictional>& a, std::size_t k, Lanes& acc) {
+template <bool Frictional, bool Audit>
+[[gnu::always_inline]] inline void hooke_group(const PairArgs<Frictional, Audit>& a, std::size_t k, Lanes& acc) {
   constexpr double radius = units::radius;
   constexpr double f = 1.0;  // law_factor<hooke>
   const ContactParams& p = a.p;
   const double dt = a.dt;
-  const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
+  [[maybe_unused]] const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
   const double lx = a.box.lx, ly = a.box.ly;
   const vd zero = {}, one = zero + 1.0, m_grain = zero + 0.5 * units::mass, m_bed = zero + units::mass;
   const V3 zero3 = {zero, zero, zero};
@@ -99,9 +100,11 @@ template <bool Frictional>
   const vl open = r2 >= one;  // not touching: all outputs zero, Δs_t dropped
   if (all(open)) {  // common in a dilute gas: only zeros and the energy of opening contacts (as below)
     if constexpr (Frictional) {
-      const V3 xi = load3(a.xi + k);
-      const vd xi2 = dot(xi, xi);
-      if (a.update) acc.d_coulomb = xi2 != zero ? acc.d_coulomb + 0.5 * f * p.kt * xi2 : acc.d_coulomb;
+      if constexpr (Audit) {
+        const V3 xi = load3(a.xi + k);
+        const vd xi2 = dot(xi, xi);
+        if (a.update) acc.d_coulomb = xi2 != zero ? acc.d_coulomb + 0.5 * f * p.kt * xi2 : acc.d_coulomb;
+      }
       store3(a.xi + k, zero3);
     }
     std::memset(static_cast<void*>(a.out + k), 0, kW * sizeof(a.out[0]));
@@ -118,10 +121,13 @@ template <bool Frictional>
   const vd vn = dot(v, nrm);
   const vd fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
   acc.max_overlap = open ? acc.max_overlap : (acc.max_overlap < delta ? delta : acc.max_overlap);  // std::max
-  const vd fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
-  const V3 fdn = select(open, zero3, fdamp * nrm);
-  acc.d_normal = open ? acc.d_normal : acc.d_normal - fdamp * vn * ddt;
-  acc.elastic = open ? acc.elastic : acc.elastic + 0.5 * p.kn * delta * delta;
+  [[maybe_unused]] V3 fdn;
+  if constexpr (Audit) {
+    const vd fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
+    fdn = select(open, zero3, fdamp * nrm);
+    acc.d_normal = open ? acc.d_normal : acc.d_normal - fdamp * vn * ddt;
+    acc.elastic = open ? acc.elastic : acc.elastic + 0.5 * p.kn * delta * delta;
+  }
   const vd fn_out = open ? zero : fn;
   std::memcpy(a.fn + k, &fn_out, sizeof fn_out);
   if constexpr (Frictional) {
@@ -130,8 +136,11 @@ template <bool Frictional>
     const V3 w = select(is_bed, radius * oi, radius * (oi + gather3(a.omega, j3)));
     const V3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
     V3 xi = load3(a.xi + k);
-    const vd xi2_old = dot(xi, xi);
-    const vd u_old = 0.5 * f * p.kt * xi2_old;  // spring energy of the previous step (f_old = f = 1)
+    [[maybe_unused]] vd xi2_old, u_old;
+    if constexpr (Audit) {
+      xi2_old = dot(xi, xi);
+      u_old = 0.5 * f * p.kt * xi2_old;  // spring energy of the previous step (f_old = f = 1)
+    }
     // tangential_force(): Eq. 3 with the Coulomb cap
     if (a.update) xi = xi + dt * vtr;
     const vd xin = dot(xi, nrm);
@@ -145,47 +154,61 @@ template <bool Frictional>
     const V3 ft_capped = (cap / vsqrt(ft2)) * ft;
     ft = select(capped, select(xi_nonzero, ft_capped, zero3), ft);
     if (p.kt > 0) xi = select(capped & xi_nonzero, (-1.0 / p.kt) * ((1.0 / f) * ft_capped + damp), xi);
-    // energy terms
-    const vd u_new = 0.5 * f * p.kt * dot(xi, xi);
-    acc.elastic = open ? acc.elastic : acc.elastic + u_new;
-    const vd lost = -dot(ft, vtr) * ddt - (a.update ? u_new - u_old : zero);
-    const vl sliding = dot(ft, ft) >= cap * cap * (1 - 1e-12);
-    acc.d_coulomb = ~open & sliding ? acc.d_coulomb + lost : acc.d_coulomb;
-    acc.d_tangential = ~open & ~sliding ? acc.d_tangential + lost : acc.d_tangential;
-    // An opening contact drops Δs_t and the spring energy 0.5 f_old k_t |Δs_t|² = u_old it stored.
-    if (a.update) acc.d_coulomb = open & (xi2_old != zero) ? acc.d_coulomb + u_old : acc.d_coulomb;
+    if constexpr (Audit) {  // energy terms
+      const vd u_new = 0.5 * f * p.kt * dot(xi, xi);
+      acc.elastic = open ? acc.elastic : acc.elastic + u_new;
+      const vd lost = -dot(ft, vtr) * ddt - (a.update ? u_new - u_old : zero);
+      const vl sliding = dot(ft, ft) >= cap * cap * (1 - 1e-12);
+      acc.d_coulomb = ~open & sliding ? acc.d_coulomb + lost : acc.d_coulomb;
+      acc.d_tangential = ~open & ~sliding ? acc.d_tangential + lost : acc.d_tangential;
+      // An opening contact drops Δs_t and the spring energy 0.5 f_old k_t |Δs_t|² = u_old it stored.
+      if (a.update) acc.d_coulomb = open & (xi2_old != zero) ? acc.d_coulomb + u_old : acc.d_coulomb;
+    }
     store3(a.xi + k, select(open, zero3, xi));
     const V3 fp = select(open, zero3, fn * nrm + ft), tq = select(open, zero3, -radius * cross(nrm, ft));
-    const V3 ftan = select(open, zero3, ft);
-    const vd out[12] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z, tq.x, tq.y, tq.z, ftan.x, ftan.y, ftan.z};
-    store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<true>: f, fdn, tq, ftan
+    if constexpr (Audit) {
+      const V3 ftan = select(open, zero3, ft);
+      const vd out[12] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z, tq.x, tq.y, tq.z, ftan.x, ftan.y, ftan.z};
+      store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<true, true>: f, fdn, tq, ftan
+    } else {
+      const vd out[6] = {fp.x, fp.y, fp.z, tq.x, tq.y, tq.z};
+      store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<true, false>: f, tq
+    }
   } else {
     const V3 fp = select(open, zero3, fn * nrm);
-    const vd out[6] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z};
-    store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<false>: f, fdn
+    if constexpr (Audit) {
+      const vd out[6] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z};
+      store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<false, true>: f, fdn
+    } else {
+      store3(reinterpret_cast<Vec3*>(a.out + k), fp);  // PairForce<false, false>: f, kW contiguous Vec3
+    }
   }
 }
 
-template <bool Frictional>
-std::size_t hooke_pairs(const PairArgs<Frictional>& a, std::size_t k0, std::size_t k1, PairSums& ps) {
+template <bool Frictional, bool Audit>
+std::size_t hooke_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::size_t k1, PairSums& ps) {
   constexpr std::size_t groups = kLanes / kW;  // sub-groups h of kW pairs per kLanes pairs
   Lanes acc[groups];
   for (std::size_t h = 0; h < groups; ++h) {
-    std::memcpy(&acc[h].elastic, ps.elastic + h * kW, sizeof(vd));
-    std::memcpy(&acc[h].d_normal, ps.d_normal + h * kW, sizeof(vd));
-    std::memcpy(&acc[h].d_tangential, ps.d_tangential + h * kW, sizeof(vd));
-    std::memcpy(&acc[h].d_coulomb, ps.d_coulomb + h * kW, sizeof(vd));
+    if constexpr (Audit) {
+      std::memcpy(&acc[h].elastic, ps.elastic + h * kW, sizeof(vd));
+      std::memcpy(&acc[h].d_normal, ps.d_normal + h * kW, sizeof(vd));
+      std::memcpy(&acc[h].d_tangential, ps.d_tangential + h * kW, sizeof(vd));
+      std::memcpy(&acc[h].d_coulomb, ps.d_coulomb + h * kW, sizeof(vd));
+    }
     acc[h].max_overlap = vd{} + ps.max_overlap;
     acc[h].contacts = vl{};
   }
   const std::size_t kend = k0 + (k1 - k0) / kLanes * kLanes;
   for (std::size_t k = k0; k < kend; k += kLanes)
-    for (std::size_t h = 0; h < groups; ++h) hooke_group<Frictional>(a, k + h * kW, acc[h]);
+    for (std::size_t h = 0; h < groups; ++h) hooke_group<Frictional, Audit>(a, k + h * kW, acc[h]);
   for (std::size_t h = 0; h < groups; ++h) {
-    std::memcpy(ps.elastic + h * kW, &acc[h].elastic, sizeof(vd));
-    std::memcpy(ps.d_normal + h * kW, &acc[h].d_normal, sizeof(vd));
-    std::memcpy(ps.d_tangential + h * kW, &acc[h].d_tangential, sizeof(vd));
-    std::memcpy(ps.d_coulomb + h * kW, &acc[h].d_coulomb, sizeof(vd));
+    if constexpr (Audit) {
+      std::memcpy(ps.elastic + h * kW, &acc[h].elastic, sizeof(vd));
+      std::memcpy(ps.d_normal + h * kW, &acc[h].d_normal, sizeof(vd));
+      std::memcpy(ps.d_tangential + h * kW, &acc[h].d_tangential, sizeof(vd));
+      std::memcpy(ps.d_coulomb + h * kW, &acc[h].d_coulomb, sizeof(vd));
+    }
     for (int l = 0; l < kW; ++l) {
       ps.contacts += acc[h].contacts[l];
       ps.max_overlap = std::max(ps.max_overlap, acc[h].max_overlap[l]);  // max: any order

@@ -16,7 +16,8 @@ namespace dem::pairs {
 // Pair k of a block adds its energy terms to lane k mod kLanes; the lanes are added in lane order at the end of
 // the block (reduce()). The SIMD kernels hold one lane per vector element (8 with AVX-512, 2 × 4 with
 // AVX2), so every kernel sums in this same order and the energy audit is identical whichever path runs. The
-// trajectory does not depend on these sums.
+// trajectory does not depend on these sums. Without the energy audit only contacts and max_overlap are filled
+// (they are observables and the overlap guard).
 constexpr std::size_t kLanes = 8;
 
 struct PairSums {
@@ -45,21 +46,31 @@ inline PairTotals reduce(const PairSums& s) {
 }
 
 // Per-pair results that the gather loop sums per grain, interleaved so that one pair's lie together (the
-// transposed list reads them in random order): the force on i (Eq. 1), its normal dashpot part (energy audit),
-// and when frictional the torque (on i and on j alike) and the tangential force.
-template <bool Frictional>
+// transposed list reads them in random order): the force on i (Eq. 1), when frictional the torque (on i and on j
+// alike), and with the energy audit (Audit) the normal dashpot part of the force and the tangential force, which
+// only the audit's per-grain correction (compute_ke) reads. Without the audit the records are half the size
+// (frictional: 6 doubles instead of 12; frictionless: 3 instead of 6), and so is the gather's traffic.
+template <bool Frictional, bool Audit>
 struct PairForce;
 template <>
-struct PairForce<false> {
+struct PairForce<false, true> {
   Vec3 f, fdn;
 };
 template <>
-struct PairForce<true> {
+struct PairForce<true, true> {
   Vec3 f, fdn, tq, ftan;
+};
+template <>
+struct PairForce<false, false> {
+  Vec3 f;
+};
+template <>
+struct PairForce<true, false> {
+  Vec3 f, tq;
 };
 
 // Everything the pair loop reads and writes, as raw arrays indexed by grain slot or by pair k.
-template <bool Frictional>
+template <bool Frictional, bool Audit>
 struct PairArgs {
   const std::uint32_t* ii;  // owner i of pair k
   const std::uint32_t* jj;  // partner: grain j < n, or bed sphere j − n
@@ -72,22 +83,24 @@ struct PairArgs {
   ContactParams p;
   double dt;
   bool update;  // increment Δs_t and integrate dissipation (false for the setup evaluation)
-  PairForce<Frictional>* out;
+  PairForce<Frictional, Audit>* out;
   double* fn;  // signed normal force (Eq. 2)
   Vec3* xi;    // Δs_t (frictional only)
 };
 
-// Pairs [k0, k1) of one block starting at a multiple of kLanes, one at a time.
-template <bool Frictional, LawKind L>
-void scalar_pairs(const PairArgs<Frictional>& a, std::size_t k0, std::size_t k1, PairSums& ps) {
+// Pairs [k0, k1) of one block starting at a multiple of kLanes, one at a time. Without the audit (Audit = false)
+// the energy terms are left out; what the trajectory depends on (f, torque, f_n, Δs_t) is computed by the same
+// operations either way, so it is bitwise the same.
+template <bool Frictional, LawKind L, bool Audit>
+void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::size_t k1, PairSums& ps) {
   constexpr double radius = units::radius;
   constexpr double m_grain = 0.5 * units::mass, m_bed = units::mass;  // m_eff
   const ContactParams& p = a.p;
   const double dt = a.dt;
-  const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
+  [[maybe_unused]] const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
   const bool update = a.update;
   for (std::size_t k = k0; k < k1; ++k) {
-    const std::size_t l = k % kLanes;
+    [[maybe_unused]] const std::size_t l = k % kLanes;
     const std::uint32_t i = a.ii[k], j = a.jj[k];
     const bool is_bed = j >= a.n;
     const Vec3 pj = is_bed ? a.bed[j - a.n] : a.pos[j];
@@ -98,13 +111,15 @@ void scalar_pairs(const PairArgs<Frictional>& a, std::size_t k0, std::size_t k1,
       a.fn[k] = 0;
       if constexpr (Frictional) {
         // Δs_t is dropped when the contact opens: the spring energy it stored at the last step is lost.
-        if (update && norm2(a.xi[k]) != 0.0) {
-          double f_old = 1.0;
-          if constexpr (L == LawKind::hertz) {
-            const Vec3 v = is_bed ? a.vel[i] : a.vel[i] - a.vel[j];
-            f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
+        if constexpr (Audit) {
+          if (update && norm2(a.xi[k]) != 0.0) {
+            double f_old = 1.0;
+            if constexpr (L == LawKind::hertz) {
+              const Vec3 v = is_bed ? a.vel[i] : a.vel[i] - a.vel[j];
+              f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
+            }
+            ps.d_coulomb[l] += 0.5 * f_old * p.kt * norm2(a.xi[k]);
           }
-          ps.d_coulomb[l] += 0.5 * f_old * p.kt * norm2(a.xi[k]);
         }
         a.xi[k] = Vec3{};
       }
@@ -120,13 +135,15 @@ void scalar_pairs(const PairArgs<Frictional>& a, std::size_t k0, std::size_t k1,
     const double fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
     ++ps.contacts;
     ps.max_overlap = std::max(ps.max_overlap, delta);
-    const double fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
-    a.out[k].fdn = fdamp * nrm;
-    ps.d_normal[l] -= fdamp * vn * ddt;
-    if constexpr (L == LawKind::hertz) {
-      ps.elastic[l] += 0.4 * p.kn * delta * delta * f;  // (2/5) k_n δ^{5/2}
-    } else {
-      ps.elastic[l] += 0.5 * p.kn * delta * delta;
+    if constexpr (Audit) {
+      const double fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
+      a.out[k].fdn = fdamp * nrm;
+      ps.d_normal[l] -= fdamp * vn * ddt;
+      if constexpr (L == LawKind::hertz) {
+        ps.elastic[l] += 0.4 * p.kn * delta * delta * f;  // (2/5) k_n δ^{5/2}
+      } else {
+        ps.elastic[l] += 0.5 * p.kn * delta * delta;
+      }
     }
     a.fn[k] = fn;
     if constexpr (Frictional) {
@@ -135,19 +152,24 @@ void scalar_pairs(const PairArgs<Frictional>& a, std::size_t k0, std::size_t k1,
       const Vec3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
       // Spring energy stored at the previous step. Hertz: with the stiffness f k_t of that step, where
       // the separation was d − δt v exactly (the drift moved the pair by δt times this relative velocity).
-      double f_old = f;
-      if constexpr (L == LawKind::hertz) f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
-      const double u_old = 0.5 * f_old * p.kt * norm2(a.xi[k]);
+      [[maybe_unused]] double u_old = 0;
+      if constexpr (Audit) {
+        double f_old = f;
+        if constexpr (L == LawKind::hertz) f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
+        u_old = 0.5 * f_old * p.kt * norm2(a.xi[k]);
+      }
       const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, a.xi[k]);  // Eq. 3
-      const double u_new = 0.5 * f * p.kt * norm2(a.xi[k]);
-      ps.elastic[l] += u_new;
-      // Tangential work on the relative motion not stored in the spring is dissipated.
-      const double lost = -dot(ft, vtr) * ddt - (update ? u_new - u_old : 0.0);
-      const double ft2 = norm2(ft), cap = p.mu * std::fabs(fn);
-      if (ft2 >= cap * cap * (1 - 1e-12)) ps.d_coulomb[l] += lost;
-      else ps.d_tangential[l] += lost;
+      if constexpr (Audit) {
+        const double u_new = 0.5 * f * p.kt * norm2(a.xi[k]);
+        ps.elastic[l] += u_new;
+        // Tangential work on the relative motion not stored in the spring is dissipated.
+        const double lost = -dot(ft, vtr) * ddt - (update ? u_new - u_old : 0.0);
+        const double ft2 = norm2(ft), cap = p.mu * std::fabs(fn);
+        if (ft2 >= cap * cap * (1 - 1e-12)) ps.d_coulomb[l] += lost;
+        else ps.d_tangential[l] += lost;
+        a.out[k].ftan = ft;
+      }
       a.out[k].f = fn * nrm + ft;
-      a.out[k].ftan = ft;
       a.out[k].tq = -radius * cross(nrm, ft);  // same for i and j (equal radii)
     } else {
       a.out[k].f = fn * nrm;
@@ -157,10 +179,11 @@ void scalar_pairs(const PairArgs<Frictional>& a, std::size_t k0, std::size_t k1,
 
 // The deterministic gather: each grain sums the records of its pairs in a fixed order, its own row (pairs
 // (i, j), in pair order) and then the transposed list (pairs (j, i), in pair order); the second member of a pair
-// gets −f, −fdn, −ftan and the same torque. No atomics, so the sums do not depend on the thread count.
-template <bool Frictional>
+// gets −f, −fdn, −ftan and the same torque. No atomics, so the sums do not depend on the thread count. Each sum
+// is its own sequence of adds, so leaving out fdn and ftan (no audit) does not change f or the torque.
+template <bool Frictional, bool Audit>
 struct GatherArgs {
-  const PairForce<Frictional>* out;  // m + 1 records, the last one zero (see gather_list)
+  const PairForce<Frictional, Audit>* out;  // m + 1 records, the last one zero (see gather_list)
   const std::uint32_t* row_start;    // NeighborList
   const std::uint32_t* rev_start;
   const std::uint32_t* rev_pair;
@@ -168,9 +191,9 @@ struct GatherArgs {
   const std::uint32_t* list;        // gather_list()
   const std::uint32_t* list_start;  // [n + 1]: first entry of each grain
   Vec3* force;                      // per grain
-  Vec3* fdn;
+  Vec3* fdn;     // audit only
   Vec3* torque;  // frictional only
-  Vec3* ftan;    // frictional only
+  Vec3* ftan;    // frictional and audit only
 };
 
 // The order of scalar_gather as one flat list, for the SIMD gather (one loop without data-dependent branches): for
@@ -183,33 +206,33 @@ void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_
 constexpr std::size_t kGatherPrefetch = 16;
 
 // Grains [i0, i1).
-template <bool Frictional>
-void scalar_gather(const GatherArgs<Frictional>& g, std::size_t i0, std::size_t i1) {
+template <bool Frictional, bool Audit>
+void scalar_gather(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::size_t i1) {
   for (std::size_t i = i0; i < i1; ++i) {
     Vec3 fsum{}, tsum{}, dsum{}, tansum{};
     for (std::uint32_t k = g.row_start[i]; k < g.row_start[i + 1]; ++k) {
       fsum += g.out[k].f;
-      dsum += g.out[k].fdn;
+      if constexpr (Audit) dsum += g.out[k].fdn;
       if constexpr (Frictional) {
         tsum += g.out[k].tq;
-        tansum += g.out[k].ftan;
+        if constexpr (Audit) tansum += g.out[k].ftan;
       }
     }
     for (std::uint32_t q = g.rev_start[i]; q < g.rev_start[i + 1]; ++q) {
       if (q + kGatherPrefetch < g.nrev) __builtin_prefetch(&g.out[g.rev_pair[q + kGatherPrefetch]]);
       const auto& o = g.out[g.rev_pair[q]];
       fsum -= o.f;
-      dsum -= o.fdn;
+      if constexpr (Audit) dsum -= o.fdn;
       if constexpr (Frictional) {
         tsum += o.tq;
-        tansum -= o.ftan;
+        if constexpr (Audit) tansum -= o.ftan;
       }
     }
     g.force[i] = fsum;
-    g.fdn[i] = dsum;
+    if constexpr (Audit) g.fdn[i] = dsum;
     if constexpr (Frictional) {
       g.torque[i] = tsum;
-      g.ftan[i] = tansum;
+      if constexpr (Audit) g.ftan[i] = tansum;
     }
   }
 }
@@ -217,16 +240,16 @@ void scalar_gather(const GatherArgs<Frictional>& g, std::size_t i0, std::size_t 
 // SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do pairs [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)
 // and return where they stopped; the caller finishes the block with scalar_pairs().
 enum class SimdPath { scalar, avx2, avx512 };  // in increasing order of width
-template <bool Frictional>
-using HookeKernel = std::size_t (*)(const PairArgs<Frictional>&, std::size_t k0, std::size_t k1, PairSums&);
+template <bool Frictional, bool Audit>
+using HookeKernel = std::size_t (*)(const PairArgs<Frictional, Audit>&, std::size_t k0, std::size_t k1, PairSums&);
 // The kernel of `path` for this variant, or nullptr when `path` is scalar.
-template <bool Frictional>
-HookeKernel<Frictional> hooke_kernel(SimdPath path);
+template <bool Frictional, bool Audit>
+HookeKernel<Frictional, Audit> hooke_kernel(SimdPath path);
 // The AVX-512 gather (the same adds in the same order, one record per vector), or nullptr for scalar_gather.
-template <bool Frictional>
-using GatherKernel = void (*)(const GatherArgs<Frictional>&, std::size_t i0, std::size_t i1);
-template <bool Frictional>
-GatherKernel<Frictional> gather_kernel(SimdPath path);
+template <bool Frictional, bool Audit>
+using GatherKernel = void (*)(const GatherArgs<Frictional, Audit>&, std::size_t i0, std::size_t i1);
+template <bool Frictional, bool Audit>
+GatherKernel<Frictional, Audit> gather_kernel(SimdPath path);
 // The widest path this CPU (and OS) runs.
 SimdPath cpu_simd_path();
 const char* name(SimdPath path);

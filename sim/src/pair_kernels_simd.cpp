@@ -89,15 +89,21 @@ inline void store_records(double* out, const vd (&c)[C]) {
 }
 #include "pair_kernel_simd.inc"
 
-// scalar_gather over gather_list(), a record (PairForce) as one zmm (doubles 0 … 7: f, fdn, tq.x, tq.y) and, when
-// frictional, one ymm (8 … 11: tq.z, ftan). The transposed list subtracts f, fdn and ftan and adds tq: x − y is by
-// definition x + (−y) (IEEE 754), so those lanes get their sign bit flipped and one add does both. The running
-// sum is stored to the grain's slot after every entry and cleared after its last one (no branch on the row
-// lengths, which the CPU cannot predict).
-template <bool Frictional>
-void gather_grains(const GatherArgs<Frictional>& g, std::size_t i0, std::size_t i1) {
-  constexpr std::size_t block = 256, stride = sizeof(PairForce<Frictional>) / sizeof(double);
-  constexpr __mmask8 lo = Frictional ? 0xff : 0x3f;  // doubles of the record in the zmm part
+// scalar_gather over gather_list(), a record (PairForce) as one zmm (its first up to 8 doubles) and, for the
+// 12-double record (frictional with the audit), one ymm (doubles 8 … 11). Records: frictional with the audit
+// f, fdn, tq.x, tq.y | tq.z, ftan; frictionless with the audit f, fdn; frictional without it f, tq; frictionless
+// without it f. The transposed list subtracts f, fdn and ftan and adds tq: x − y is by definition x + (−y)
+// (IEEE 754), so those lanes get their sign bit flipped and one add does both. The running sum is stored to the
+// grain's slot after every entry and cleared after its last one (no branch on the row lengths, which the CPU
+// cannot predict).
+template <bool Frictional, bool Audit>
+void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::size_t i1) {
+  constexpr std::size_t block = 256, stride = sizeof(PairForce<Frictional, Audit>) / sizeof(double);
+  static_assert(stride == 3 || stride == 6 || stride == 12);
+  constexpr bool wide = stride == 12;  // the record needs the ymm part too
+  constexpr __mmask8 lo = wide ? 0xff : static_cast<__mmask8>((1u << stride) - 1);  // doubles in the zmm part
+  // Doubles of the zmm part that the transposed list subtracts: all but the torque's.
+  constexpr __mmask8 neg = Frictional && !Audit ? 0x07 : (wide ? 0x3f : lo);
   const __m512d sign = _mm512_set1_pd(-0.0);
   const double* out = reinterpret_cast<const double*>(g.out);
   for (std::size_t b0 = i0; b0 < i1; b0 += block) {
@@ -113,9 +119,9 @@ void gather_grains(const GatherArgs<Frictional>& g, std::size_t i0, std::size_t 
       const double* r = out + stride * (x & kPairOf);
       const __mmask8 rev = static_cast<__mmask8>(0u - (x >> 30 & 1u));  // all lanes when subtracted
       const __m512d v = _mm512_maskz_loadu_pd(lo, r);
-      a = _mm512_add_pd(a, _mm512_mask_xor_pd(v, rev & 0x3f, v, sign));
+      a = _mm512_add_pd(a, _mm512_mask_xor_pd(v, rev & neg, v, sign));
       _mm512_store_pd(sums[slot], a);
-      if constexpr (Frictional) {
+      if constexpr (wide) {
         const __m256d w = _mm256_loadu_pd(r + 8);
         h = _mm256_add_pd(h, _mm256_mask_xor_pd(w, rev & 0xe, w, _mm512_castpd512_pd256(sign)));
         _mm256_store_pd(sums[slot] + 8, h);
@@ -128,10 +134,12 @@ void gather_grains(const GatherArgs<Frictional>& g, std::size_t i0, std::size_t 
     for (std::size_t i = b0; i < b1; ++i) {
       const double* s = sums[i - b0];
       g.force[i] = {s[0], s[1], s[2]};
-      g.fdn[i] = {s[3], s[4], s[5]};
-      if constexpr (Frictional) {
+      if constexpr (Audit) g.fdn[i] = {s[3], s[4], s[5]};
+      if constexpr (Frictional && Audit) {
         g.torque[i] = {s[6], s[7], s[8]};
         g.ftan[i] = {s[9], s[10], s[11]};
+      } else if constexpr (Frictional) {
+        g.torque[i] = {s[3], s[4], s[5]};
       }
     }
   }
@@ -196,20 +204,22 @@ inline void store_records(double* out, const vd (&c)[C]) {
 }  // namespace avx2
 #pragma GCC pop_options
 
-template <bool Frictional>
-HookeKernel<Frictional> hooke_kernel(SimdPath path) {
+template <bool Frictional, bool Audit>
+HookeKernel<Frictional, Audit> hooke_kernel(SimdPath path) {
   switch (path) {
     case SimdPath::avx512:
-      return avx512::hooke_pairs<Frictional>;
+      return avx512::hooke_pairs<Frictional, Audit>;
     case SimdPath::avx2:
-      return avx2::hooke_pairs<Frictional>;
+      return avx2::hooke_pairs<Frictional, Audit>;
     case SimdPath::scalar:
       break;
   }
   return nullptr;
 }
-template HookeKernel<false> hooke_kernel<false>(SimdPath);
-template HookeKernel<true> hooke_kernel<true>(SimdPath);
+template HookeKernel<false, true> hooke_kernel<false, true>(SimdPath);
+template HookeKernel<true, true> hooke_kernel<true, true>(SimdPath);
+template HookeKernel<false, false> hooke_kernel<false, false>(SimdPath);
+template HookeKernel<true, false> hooke_kernel<true, false>(SimdPath);
 
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
                  std::vector<std::uint32_t>& list_start) {
@@ -227,12 +237,14 @@ void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_
   list_start[n] = static_cast<std::uint32_t>(list.size());
 }
 
-template <bool Frictional>
-GatherKernel<Frictional> gather_kernel(SimdPath path) {
-  return path == SimdPath::avx512 ? avx512::gather_grains<Frictional> : nullptr;
+template <bool Frictional, bool Audit>
+GatherKernel<Frictional, Audit> gather_kernel(SimdPath path) {
+  return path == SimdPath::avx512 ? avx512::gather_grains<Frictional, Audit> : nullptr;
 }
-template GatherKernel<false> gather_kernel<false>(SimdPath);
-template GatherKernel<true> gather_kernel<true>(SimdPath);
+template GatherKernel<false, true> gather_kernel<false, true>(SimdPath);
+template GatherKernel<true, true> gather_kernel<true, true>(SimdPath);
+template GatherKernel<false, false> gather_kernel<false, false>(SimdPath);
+template GatherKernel<true, false> gather_kernel<true, false>(SimdPath);
 
 SimdPath cpu_simd_path() {
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))

@@ -83,6 +83,12 @@ void apply_table(Scene& s, const toml::value& root) {
       else if (k == "run.frame_every") s.frame_every = get_int(v, k);
       else if (k == "run.observe_every") s.observe_every = get_int(v, k);
       else if (k == "run.max_overlap") s.max_overlap = get_double(v, k);
+      else if (k == "run.energy_audit") {
+        if (!v.is_boolean())
+          throw InputError("scene key 'run.energy_audit' must be a boolean, got " + toml::format(v) +
+                           "; accepted: true, false");
+        s.energy_audit = v.as_boolean();
+      }
       else
         throw InputError("unknown scene key '" + k + "' (see README.md, \"Scene file\", for the accepted keys)");
     }
@@ -221,6 +227,9 @@ std::string Scene::to_toml() const {
   o << "frame_every = " << frame_every << "\n";
   o << "observe_every = " << observe_every << "\n";
   o << "max_overlap = " << fmt_double(max_overlap) << "\n";
+  // Written only when off: a scene with the default keeps the text, and so the SHA-256 (run identity, the run
+  // cache runs/<sha256>/), it had before the key existed.
+  if (!energy_audit) o << "energy_audit = false\n";
   return o.str();
 }
 

@@ -30,6 +30,10 @@
 // order in δt (measured in tests/sim/test_energy.cpp: ratio 4.0 for a halved step).
 //
 // Frictionless variant: Simulation<false, L> stores no Δs_t and no spins, and evaluates no tangential force.
+// Without the energy audit (scene key run.energy_audit = false, a compile-time variant like the frictionless
+// one) nothing of the audit is computed: no elastic or dissipated energy, no dashpot parts of the pair forces,
+// no per-grain correction. Positions, velocities, spins, Δs_t, contacts and max overlap are bitwise those of the
+// audited run (the same operations in the same order; tests/sim/test_simd.cpp).
 #pragma once
 #include <csignal>
 #include <cstdint>
@@ -57,7 +61,7 @@ struct Observation {
   double ke;              // mean KE per grain, mgd
   std::int64_t contacts;  // touching pairs
   double max_overlap;     // d
-  double energy_residual; // relative residual of the energy balance
+  double energy_residual; // relative residual of the energy balance (NaN without the energy audit)
 };
 
 // One contact of the current state (from the last force evaluation).
@@ -82,12 +86,13 @@ struct StepTiming {
 
 struct Energies {
   double kinetic = 0;       // total, mgd
-  double elastic = 0;       // stored in contacts
+  double elastic = 0;       // stored in contacts (0 without the energy audit: not computed)
   double potential = 0;     // m g Σ z
-  double dissipated = 0;    // EnergyLedger::total()
+  double dissipated = 0;    // EnergyLedger::total() (0 without the energy audit)
 };
 
-// Type-erased simulation: the law and the friction variant are chosen once, in make_simulation().
+// Type-erased simulation: the law, the friction variant and the energy-audit variant are chosen once, in
+// make_simulation().
 class Simulation {
  public:
   virtual ~Simulation() = default;
@@ -106,6 +111,8 @@ class Simulation {
   virtual Carry carry() const = 0;
   virtual double dt() const = 0;
   virtual bool frictional() const = 0;
+  // Whether the energy audit is computed (scene key run.energy_audit).
+  virtual bool energy_audit() const = 0;
   // Rebuild the neighbour list now (re-keys the contact history; forces are left as they were).
   virtual void rebuild_neighbors() = 0;
   // Re-evaluate forces at the current state without incrementing Δs_t (after editing the state).
@@ -173,7 +180,7 @@ RunRecord begin_run(const Simulation& sim);
 bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& record,
                  const RunHooks& hooks);
 
-// Relative residual of the energy balance for the record's reference.
+// Relative residual of the energy balance for the record's reference (meaningless without the energy audit).
 double energy_residual(const Simulation& sim, const RunRecord& record);
 
 }  // namespace dem

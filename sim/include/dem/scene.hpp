@@ -40,6 +40,9 @@ struct Scene {
   std::int64_t frame_every = 0;
   std::int64_t observe_every = 1000;
   double max_overlap = 0.05;
+  // Integrate the energy audit (dissipation, elastic energy, /observables/energy_residual). false runs the
+  // compile-time variant without it: same trajectory bit for bit, less work per pair.
+  bool energy_audit = true;
 
   // Derived quantities.
   ContactParams contact_params() const;
