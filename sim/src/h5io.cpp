@@ -228,7 +228,7 @@ void write_file(hid_t file, const OutputData& d) {
     element("kinetic_energy", [&](hid_t g) { write_doubles(g, "value", {s}, ke.data()); });
     element("contacts", [&](hid_t g) { write_int64s(g, "value", {s}, contacts.data()); });
     element("max_overlap", [&](hid_t g) { write_doubles(g, "value", {s}, mo.data()); });
-    element("energy_residual", [&](hid_t g) { write_doubles(g, "value", {s}, res.data()); });
+    if (d.energy_audit) element("energy_residual", [&](hid_t g) { write_doubles(g, "value", {s}, res.data()); });
   }
   {
     H par(make_group(file, "parameters"), H5Gclose);

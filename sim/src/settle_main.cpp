@@ -196,6 +196,7 @@ int main(int argc, char** argv) {
   out.frames = record.frames;
   out.contacts = sim->contacts();
   out.frictional = sim->frictional();
+  out.energy_audit = sim->energy_audit();
   out.observations = record.observations;
   const auto cp = scene.contact_params();
   const auto en = sim->energies();
@@ -226,13 +227,15 @@ int main(int argc, char** argv) {
   P["final_kinetic_energy"] = sim->kinetic_energy();
   P["max_overlap"] = sim->max_overlap();
   P["n_bed"] = static_cast<std::int64_t>(st.bed.size());
-  P["energy_gravity_work"] = record.potential0 - en.potential;
-  P["energy_kinetic"] = en.kinetic;
-  P["energy_elastic"] = en.elastic;
-  P["energy_dissipated_normal"] = st.dissipated.normal_dashpot;
-  P["energy_dissipated_tangential"] = st.dissipated.tangential_dashpot;
-  P["energy_dissipated_coulomb"] = st.dissipated.coulomb;
-  P["energy_residual"] = dem::energy_residual(*sim, record);
+  if (sim->energy_audit()) {  // without the audit these are not computed (README, "Output layout")
+    P["energy_gravity_work"] = record.potential0 - en.potential;
+    P["energy_kinetic"] = en.kinetic;
+    P["energy_elastic"] = en.elastic;
+    P["energy_dissipated_normal"] = st.dissipated.normal_dashpot;
+    P["energy_dissipated_tangential"] = st.dissipated.tangential_dashpot;
+    P["energy_dissipated_coulomb"] = st.dissipated.coulomb;
+    P["energy_residual"] = dem::energy_residual(*sim, record);
+  }
   P["unit_length"] = std::string(dem::units::length_name);
   P["unit_mass"] = std::string(dem::units::mass_name);
   P["unit_time"] = std::string(dem::units::time_name);
@@ -253,7 +256,9 @@ int main(int argc, char** argv) {
   }
   std::cerr << "settle: " << record.stop_reason << " after " << (st.step - record.first_step) << " steps, "
             << record.wall_seconds << " s wall, KE/grain " << sim->kinetic_energy() << ", " << sim->contact_count()
-            << " contacts, max overlap " << sim->max_overlap() << " d, energy residual "
-            << dem::energy_residual(*sim, record) << "\n";
+            << " contacts, max overlap " << sim->max_overlap() << " d";
+  if (sim->energy_audit()) std::cerr << ", energy residual " << dem::energy_residual(*sim, record);
+  else std::cerr << ", no energy audit (run.energy_audit = false)";
+  std::cerr << "\n";
   return 0;
 }

@@ -20,6 +20,7 @@ struct OutputData {
   std::vector<Frame> frames;      // first ... last
   std::vector<Contact> contacts;  // of the last frame
   bool frictional = true;
+  bool energy_audit = true;  // false: no /observables/energy_residual (the caller leaves out the energy_* attributes)
   std::vector<Observation> observations;
   std::map<std::string, Attr> parameters;  // attributes of /parameters
 };
