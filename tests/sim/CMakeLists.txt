@@ -2,7 +2,12 @@
 add_executable(sim_unit_tests test_collision.cpp test_neighbor.cpp test_simd.cpp)
 target_link_libraries(sim_unit_tests PRIVATE Silbert::sim GTest::gtest_main)
 target_compile_definitions(sim_unit_tests PRIVATE SILBERT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
-gtest_discover_tests(sim_unit_tests PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(sim_unit_tests TEST_FILTER "-*2Threads" PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1
+                     DISCOVERY_TIMEOUT 60)
+# The 2-thread cases of AuditOff (test_simd.cpp) time-share both cores, where oversubscribed OpenMP barriers crawl
+# (seconds instead of tens of ms): integration tier, run serially.
+gtest_discover_tests(sim_unit_tests TEST_FILTER "*2Threads" PROPERTIES LABELS integration RUN_SERIAL TRUE
+                     DISCOVERY_TIMEOUT 60)
 
 add_executable(sim_integration_tests test_pile.cpp test_settle_cli.cpp test_checkpoint.cpp test_energy.cpp)
 target_link_libraries(sim_integration_tests PRIVATE Silbert::sim GTest::gtest_main ${HDF5_C_LIBRARIES})

@@ -1,8 +1,10 @@
 // The SIMD pair kernels (AVX-512, AVX2; Hooke law) against the scalar one: a dense pile, frictional and
 // frictionless, run for a few hundred steps with each kernel must give bitwise the same positions, velocities,
 // spins, contact history and energy audit. The run has grain–grain and grain–bed contacts, sliding contacts at
-// the Coulomb cap and contacts opening, each checked to occur.
+// the Coulomb cap and contacts opening, each checked to occur. The variant without the energy audit
+// (run.energy_audit = false) must give bitwise the trajectory of the audited scalar run with every kernel.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <cstdio>
@@ -20,11 +22,11 @@ namespace {
 
 // A dense pile: 432 grains on a jittered simple cubic lattice of spacing 0.995 d (12 layers of 6 × 6, six
 // touching neighbours each), the lowest layer pressed into the rough bed, with random velocities and spins: its
-// contacts slide at the Coulomb cap, open and close.
-Scene pile_scene(double mu) {
+// contacts slide at the Coulomb cap, open and close. `side` grains per row (cell side·0.995 d) and `layers`.
+Scene pile_scene(double mu, int side = 6, int layers = 12) {
   Scene sc;
-  sc.n = 432;
-  sc.cell_x = sc.cell_y = 5.97;
+  sc.n = side * side * layers;
+  sc.cell_x = sc.cell_y = 0.995 * side;
   sc.mu = mu;
   validate(sc);
   return sc;
@@ -39,9 +41,10 @@ State dense_pile(const Scene& sc) {
     const double y = 43758.5453 * std::sin(12.9898 * x);
     return y - std::floor(y) - 0.5;
   };
+  const int side = static_cast<int>(std::lround(sc.cell_x / 0.995));
   for (int g = 0; g < sc.n; ++g) {
     const double h = 0.995;
-    const Vec3 lattice{h * (g % 6), h * (g / 6 % 6), 0.93 + h * (g / 36)};
+    const Vec3 lattice{h * (g % side), h * (g / side % side), 0.93 + h * (g / (side * side))};
     const double x = g + 0.5;
     s.pos.push_back(lattice + 0.01 * Vec3{noise(x), noise(x + 0.1), noise(x + 0.2)});
     s.vel.push_back(0.3 * Vec3{noise(x + 0.3), noise(x + 0.4), noise(x + 0.5)});
@@ -164,5 +167,134 @@ TEST(SimdKernel, DiluteGasBitwiseEqualToScalar) {
 TEST(SimdKernel, FrictionalPileBitwiseEqualToScalar) { check_both_kernels(0.5); }
 
 TEST(SimdKernel, FrictionlessPileBitwiseEqualToScalar) { check_both_kernels(0.0); }
+
+// Without the energy audit (Scene::energy_audit = false): the same dense pile, Hooke and Hertz, frictional and
+// frictionless, with each kernel this CPU has (Hertz: scalar only), against the audited run of the scalar kernel.
+// Everything the trajectory consists of must be bitwise equal after every step: positions, velocities, spins,
+// storage order, contact history, contacts (f_n, F_t, Δs_t), contact count, max overlap, KE. The audited run must
+// have integrated some dissipation, the unaudited none (it really is the other variant). `threads` = 2 uses a
+// pile of N = 1152 ≥ the serial threshold, with cell sorting forced on, so the parallel loops and the permutation
+// run too (100 steps instead of 300: 2-thread barriers crawl when the machine's other core is busy).
+struct AuditCase {
+  double mu;
+  LawKind law;
+  int threads;
+};
+
+Scene audit_scene(const AuditCase& c, bool audit) {
+  Scene sc = c.threads > 1 ? pile_scene(c.mu, 12, 8) : pile_scene(c.mu);
+  sc.law = c.law;
+  if (c.law == LawKind::hertz) {  // Hertz needs γ_n (README, contact.gamma_n); about ε = 0.88's value for Hooke
+    sc.gamma_n = 50.0;
+    sc.restitution.reset();
+  }
+  sc.energy_audit = audit;
+  validate(sc);
+  return sc;
+}
+
+class AuditOff : public testing::TestWithParam<AuditCase> {};
+
+TEST_P(AuditOff, TrajectoryBitwiseEqualToAuditedScalarRun) {
+  const AuditCase c = GetParam();
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(c.threads);
+  const Scene on = audit_scene(c, true), off = audit_scene(c, false);
+  const std::int64_t sort_min = c.threads > 1 ? 0 : SimOptions{}.sort_min;
+  int ran = 0;
+  for (const auto& [kernel, name] : {std::pair{PairKernel::scalar, "scalar"}, std::pair{PairKernel::avx2, "avx2"},
+                                     std::pair{PairKernel::avx512, "avx512"}}) {
+    auto ref = make_simulation(on, dense_pile(on), SimOptions{.sort_min = sort_min, .pair_kernel = PairKernel::scalar});
+    auto sim = make_simulation(off, dense_pile(off), SimOptions{.sort_min = sort_min, .pair_kernel = kernel});
+    if (std::string(sim->pair_kernel()) != name) continue;  // this CPU lacks it, or Hertz (scalar only)
+    SCOPED_TRACE(name);
+    ++ran;
+    EXPECT_TRUE(ref->energy_audit());
+    EXPECT_FALSE(sim->energy_audit());
+    Seen seen;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> touching;
+    const int steps = c.threads > 1 ? 100 : 300;
+    for (int step = 0; step < steps; ++step) {
+      ref->step();
+      sim->step();
+      const State &a = ref->state(), &b = sim->state();
+      EXPECT_TRUE(same_bits(a.pos, b.pos)) << "positions, step " << a.step;
+      EXPECT_TRUE(same_bits(a.vel, b.vel)) << "velocities, step " << a.step;
+      EXPECT_TRUE(same_bits(a.omega, b.omega)) << "spins, step " << a.step;
+      EXPECT_TRUE(same_bits(a.id, b.id)) << "storage order, step " << a.step;
+      EXPECT_TRUE(same_bits(a.history.keys, b.history.keys)) << "history keys, step " << a.step;
+      EXPECT_TRUE(same_bits(a.history.xi, b.history.xi)) << "history, step " << a.step;
+      EXPECT_TRUE(same_bits(ref->kinetic_energy(), sim->kinetic_energy())) << "step " << a.step;
+      EXPECT_EQ(ref->contact_count(), sim->contact_count()) << "step " << a.step;
+      EXPECT_TRUE(same_bits(ref->max_overlap(), sim->max_overlap())) << "step " << a.step;
+      EXPECT_TRUE(same_bits(ref->bed_force_z(), sim->bed_force_z())) << "step " << a.step;
+      const std::vector<Contact> contacts = sim->contacts();
+      EXPECT_TRUE(same_bits(ref->contacts(), contacts)) << "contacts, step " << a.step;
+      if (testing::Test::HasFailure()) break;  // report the first step that differs
+      std::set<std::pair<std::uint32_t, std::uint32_t>> now;
+      for (const Contact& k : contacts) {
+        now.insert({k.i, k.j});
+        if (k.j >= static_cast<std::uint32_t>(on.n))
+          ++seen.bed;
+        else
+          ++seen.grain;
+        if (c.mu > 0 && norm2(k.ft) >= c.mu * c.mu * k.fn * k.fn * (1 - 1e-9) && norm2(k.xi) > 0) ++seen.sliding;
+      }
+      for (const auto& k : touching) seen.opened += now.count(k) == 0;
+      touching = std::move(now);
+    }
+    EXPECT_GT(ref->state().dissipated.total(), 0.0) << "the audited run integrates dissipation";
+    EXPECT_GT(ref->energies().elastic, 0.0);
+    EXPECT_EQ(sim->state().dissipated.total(), 0.0) << "the unaudited run integrates none";
+    EXPECT_EQ(sim->energies().elastic, 0.0);
+    EXPECT_GT(seen.grain, 100000);
+    EXPECT_GT(seen.bed, 100);
+    EXPECT_GT(seen.opened, 100);
+    if (c.mu > 0) {
+      EXPECT_GT(seen.sliding, 1000);
+    }
+    std::printf("%s, %s, mu = %g, %d thread(s): contact-steps %lld grain-grain, %lld grain-bed, %lld sliding; "
+                "%lld openings\n",
+                name, c.law == LawKind::hertz ? "hertz" : "hooke", c.mu, c.threads, static_cast<long long>(seen.grain),
+                static_cast<long long>(seen.bed), static_cast<long long>(seen.sliding),
+                static_cast<long long>(seen.opened));
+  }
+  omp_set_num_threads(threads_before);
+  EXPECT_GE(ran, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Variants, AuditOff,
+    testing::Values(AuditCase{0.5, LawKind::hooke, 1}, AuditCase{0.0, LawKind::hooke, 1},
+                    AuditCase{0.5, LawKind::hertz, 1}, AuditCase{0.0, LawKind::hertz, 1},
+                    AuditCase{0.5, LawKind::hooke, 2}, AuditCase{0.0, LawKind::hooke, 2},
+                    AuditCase{0.5, LawKind::hertz, 2}),
+    [](const testing::TestParamInfo<AuditCase>& i) {
+      return std::string(i.param.law == LawKind::hertz ? "Hertz" : "Hooke") +
+             (i.param.mu > 0 ? "Frictional" : "Frictionless") + std::to_string(i.param.threads) + "Threads";
+    });
+
+// Without the audit the observations carry no residual (NaN; the output omits the dataset) and the scene says so
+// in its canonical text; the default scene's text has no such line, so its SHA-256 (the run identity) is the one it
+// had before the key existed.
+TEST(AuditOffRun, ObservationsHaveNoResidualAndTheSceneTextNamesTheKey) {
+  Scene sc = pile_scene(0.5);
+  EXPECT_EQ(sc.to_toml().find("energy_audit"), std::string::npos);
+  sc.energy_audit = false;
+  EXPECT_NE(sc.to_toml().find("energy_audit = false\n"), std::string::npos);
+  EXPECT_FALSE(scene_from_text(sc.to_toml(), "text").energy_audit);
+  sc.max_steps = 50;
+  sc.observe_every = 10;
+  sc.max_overlap = 0.2;  // the lowest layer starts pressed into the bed
+  auto sim = make_simulation(sc, dense_pile(sc));
+  auto rec = begin_run(*sim);
+  ASSERT_TRUE(run_to_rest(*sim, sc, sc.max_steps, rec, {}));
+  ASSERT_GE(rec.observations.size(), 5u);
+  for (const Observation& o : rec.observations) {
+    EXPECT_TRUE(std::isnan(o.energy_residual));
+    EXPECT_GT(o.contacts, 0);
+    EXPECT_GT(o.max_overlap, 0.0);
+  }
+}
 
 }  // namespace
