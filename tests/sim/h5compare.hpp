@@ -38,4 +38,33 @@ inline std::map<std::string, std::vector<char>> dataset_bytes(const std::string&
   return out;
 }
 
+// The raw bytes of every attribute of the object at `object` (e.g. "/parameters"), read in its file type.
+inline std::map<std::string, std::vector<char>> attribute_bytes(const std::string& path, const std::string& object) {
+  std::map<std::string, std::vector<char>> out;
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return out;
+  hid_t obj = H5Oopen(f, object.c_str(), H5P_DEFAULT);
+  if (obj >= 0) {
+    H5Aiterate2(
+        obj, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+        [](hid_t loc, const char* name, const H5A_info_t*, void* data) -> herr_t {
+          hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+          hid_t type = H5Aget_type(a);
+          hid_t space = H5Aget_space(a);
+          const auto n = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)) * H5Tget_size(type);
+          std::vector<char> buf(n);
+          if (n) H5Aread(a, type, buf.data());
+          (*static_cast<std::map<std::string, std::vector<char>>*>(data))[name] = std::move(buf);
+          H5Sclose(space);
+          H5Tclose(type);
+          H5Aclose(a);
+          return 0;
+        },
+        &out);
+    H5Oclose(obj);
+  }
+  H5Fclose(f);
+  return out;
+}
+
 }  // namespace dem::test

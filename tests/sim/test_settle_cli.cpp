@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <functional>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,9 +20,11 @@ struct Run {
   std::string err;
 };
 
-Run run_settle(const std::string& args, const fs::path& dir) {
+// `env`: assignments for the command's environment, e.g. "DEM_SIMD=off".
+Run run_settle(const std::string& args, const fs::path& dir, const std::string& env = "") {
   const fs::path errf = dir / "stderr.txt";
-  const std::string cmd = dem::test::bin_dir() + "/settle " + args + " 2> " + errf.string() + " > /dev/null";
+  const std::string cmd = (env.empty() ? "" : env + " ") + dem::test::bin_dir() + "/settle " + args + " 2> " +
+                          errf.string() + " > /dev/null";
   const int status = std::system(cmd.c_str());
   std::ifstream in(errf);
   std::stringstream ss;
@@ -68,6 +71,76 @@ TEST(SettleCli, ByteIdenticalDatasetsAcrossThreadCountsAndRuns) {
         << "frictionless output stores no spins";
     EXPECT_EQ(a, b) << "1 vs 2 threads differ (mu=" << mu << ")";
     EXPECT_EQ(b, c) << "two runs differ (mu=" << mu << ")";
+  }
+  fs::remove_all(dir);
+}
+
+// run.energy_audit = false: the output lacks exactly /observables/energy_residual and the energy_* attributes of
+// /parameters; every other dataset is byte-identical to the audited run's, with 1 and 2 threads and each pair
+// kernel (DEM_SIMD). N = 1200 is above the serial threshold, so 2 threads run the parallel loops.
+TEST(SettleCli, AuditOffOmitsOnlyTheEnergyAudit) {
+  const auto dir = temp_dir("audit");
+  write(dir / "s.toml", R"([packing]
+n = 1200
+cell = [8, 8]
+phi_initial = 0.3
+seed = 5
+initial_ke = 1.0
+[run]
+max_steps = 2000
+frame_every = 500
+observe_every = 250
+)");
+  const std::set<std::string> energy_attrs = {
+      "energy_gravity_work",         "energy_kinetic",           "energy_elastic", "energy_dissipated_normal",
+      "energy_dissipated_tangential", "energy_dissipated_coulomb", "energy_residual"};
+  // May differ between runs of one scene (README), or differ because the scene text names the key.
+  const std::set<std::string> run_attrs = {"threads", "command_line", "resumed", "wall_seconds", "scene",
+                                           "scene_sha256"};
+  for (const char* mu : {"0.5", "0"}) {
+    SCOPED_TRACE(std::string("mu = ") + mu);
+    const std::string scene = (dir / "s.toml").string() + " --set contact.mu=" + mu;
+    ASSERT_EQ(run_settle(scene + " --threads 1 -o " + (dir / "on.h5").string(), dir).rc, 0);
+    auto on = dem::test::dataset_bytes((dir / "on.h5").string());
+    const auto on_attrs = dem::test::attribute_bytes((dir / "on.h5").string(), "/parameters");
+    for (const char* ds : {"value", "step", "time"})
+      ASSERT_EQ(on.erase(std::string("observables/energy_residual/") + ds), 1u) << "the audited run writes it";
+    for (const auto& a : energy_attrs) EXPECT_EQ(on_attrs.count(a), 1u) << a;
+    const std::string on_scene(on_attrs.at("scene").begin(), on_attrs.at("scene").end());
+    EXPECT_EQ(on_scene.find("energy_audit"), std::string::npos) << "the default is not written into the scene";
+    for (const char* how : {"--threads 1", "--threads 2", "DEM_SIMD=off --threads 2", "DEM_SIMD=avx2 --threads 1"}) {
+      SCOPED_TRACE(how);
+      const std::string h = how;
+      const auto env_end = h.find(' ');
+      const bool has_env = h.rfind("DEM_SIMD", 0) == 0;
+      const std::string env = has_env ? h.substr(0, env_end) : "";
+      const std::string opts = has_env ? h.substr(env_end + 1) : h;
+      const auto r = run_settle(scene + " --set run.energy_audit=false " + opts + " -o " + (dir / "off.h5").string(),
+                                dir, env);
+      ASSERT_EQ(r.rc, 0) << r.err;
+      EXPECT_NE(r.err.find("no energy audit"), std::string::npos) << r.err;
+      const auto off = dem::test::dataset_bytes((dir / "off.h5").string());
+      EXPECT_EQ(off.count("observables/energy_residual/value"), 0u);
+      EXPECT_TRUE(off.count("observables/kinetic_energy/value"));
+      EXPECT_TRUE(off.count("observables/contacts/value"));
+      EXPECT_TRUE(off.count("observables/max_overlap/value"));
+      EXPECT_GT(off.at("contacts/overlap").size(), 0u) << "the run has contacts";
+      EXPECT_TRUE(off == on) << "datasets other than energy_residual differ";
+      for (const auto& [name, bytes] : on) {
+        if (!off.count(name) || off.at(name) != bytes) ADD_FAILURE() << "dataset " << name << " differs or is missing";
+      }
+      const auto off_attrs = dem::test::attribute_bytes((dir / "off.h5").string(), "/parameters");
+      for (const auto& [name, bytes] : on_attrs) {
+        if (energy_attrs.count(name)) {
+          EXPECT_EQ(off_attrs.count(name), 0u) << name << " must be omitted";
+        } else if (!run_attrs.count(name)) {
+          EXPECT_TRUE(off_attrs.count(name) && off_attrs.at(name) == bytes) << name;
+        }
+      }
+      EXPECT_EQ(off_attrs.size() + energy_attrs.size(), on_attrs.size()) << "no attribute added";
+      const std::string off_scene(off_attrs.at("scene").begin(), off_attrs.at("scene").end());
+      EXPECT_NE(off_scene.find("energy_audit = false"), std::string::npos);
+    }
   }
   fs::remove_all(dir);
 }
@@ -134,6 +207,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dt_too_long", "[run]\ndt_factor = 0.5\n", "", "run.dt_factor"},
         BadCase{"ke_stop_zero", "[run]\nke_stop = 0.0\n", "", "run.ke_stop"},
         BadCase{"max_steps_zero", "[run]\nmax_steps = 0\n", "", "run.max_steps"},
+        BadCase{"energy_audit_string", "[run]\nenergy_audit = \"no\"\n", "", "run.energy_audit"},
+        BadCase{"energy_audit_integer", "[run]\nenergy_audit = 0\n", "", "run.energy_audit"},
+        BadCase{"set_energy_audit_bad", "", "--set run.energy_audit=1", "run.energy_audit"},
         BadCase{"initial_ke_negative", "[packing]\ninitial_ke = -1.0\n", "", "packing.initial_ke"},
         BadCase{"gamma_t_negative", "[contact]\ngamma_t_over_gamma_n = -1.0\n", "", "contact.gamma_t_over_gamma_n"},
         BadCase{"kt_negative", "[contact]\nkt_over_kn = -0.1\n", "", "contact.kt_over_kn"},
