@@ -3,7 +3,8 @@
 # and built by CMake through add_subdirectory(bench) in the top-level CMakeLists.txt.
 #   make bench         installs Debian's lammps if missing, builds, runs all workloads, prints the table and
 #                      writes bench/RESULTS.md (workload files are cached in $(BENCH_WORK))
-#   make bench-check   10^4-step trajectory of the fixed dense pile against bench/ref/ (1 and 2 threads)
+#   make bench-check   10^4-step trajectory of the fixed dense pile against bench/ref/ (1 and 2 threads, and
+#                      1 thread without the energy audit)
 #   make bench-ref     rewrite that reference with the current code (only before an optimisation!)
 BENCH_WORK ?= build-bench
 BENCH_REPS ?= 3
@@ -34,6 +35,7 @@ bench: bench-bin bench-lammps
 bench-check: bench-bin
 	$(BENCH_BIN) --trajectory-check $(BENCH_REF) --threads 1
 	OMP_WAIT_POLICY=passive $(BENCH_BIN) --trajectory-check $(BENCH_REF) --threads 2
+	$(BENCH_BIN) --trajectory-check $(BENCH_REF) --threads 1 --no-audit
 
 bench-ref: bench-bin
 	$(BENCH_BIN) --trajectory-write $(BENCH_REF) --work $(BENCH_WORK) --threads 1 \

@@ -7,10 +7,11 @@
 //       the driver: prepares (or reuses) the workloads in DIR, runs every (workload, program, width) in a
 //       child process R times, interleaved, and prints the medians; writes FILE (Markdown) when given.
 //   bench_settle --prepare [--work DIR]          only make the workload files
-//   bench_settle --run FILE.h5 --threads T --steps S
-//       child: time S steps of our simulator on a workload file; prints one "RESULT key=value ..." line
+//   bench_settle --run FILE.h5 --threads T --steps S [--no-audit]
+//       child: time S steps of our simulator on a workload file; prints one "RESULT key=value ..." line.
+//       --no-audit: the scene key run.energy_audit = false (no energy audit, as LAMMPS: the like-for-like run)
 //   bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]
-//   bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9]
+//   bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]
 //       physics check: 10^4 steps of a fixed dense pile (N = 2000) from the initial state stored in REF.h5;
 //       the final positions must agree with those stored to within --tol d (minimum image in x, y).
 //
@@ -418,10 +419,11 @@ long max_rss_kb() {
   return ru.ru_maxrss;
 }
 
-int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall) {
+int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit) {
   omp_set_num_threads(threads);
   Workload w = load_workload(file);
-  const dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly);
+  dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly);
+  sc.energy_audit = audit;
   auto sim = dem::make_simulation(sc, std::move(w.state));
   const auto t_before = sim->timing();
   const auto builds0 = sim->neighbors().builds;
@@ -445,11 +447,11 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
   const auto t = sim->timing();
   const double n = static_cast<double>(sim->state().n);
   std::printf("RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
-              "ke=%.6g rss_kb=%ld threads=%d steps=%lld\n",
+              "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d\n",
               wall, n * static_cast<double>(steps) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
               t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
               static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(),
-              max_rss_kb(), omp_get_max_threads(), static_cast<long long>(steps));
+              max_rss_kb(), omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0);
   return 0;
 }
 
@@ -595,8 +597,9 @@ std::string fmt(const char* f, double x) {
 struct Row {
   Spec spec;
   std::map<std::string, std::vector<double>> ours1, ours2, ours2p;  // key -> samples (2p: OMP_WAIT_POLICY=passive)
+  std::map<std::string, std::vector<double>> ours1n, ours2n;        // the same without the energy audit
   std::map<std::string, std::vector<double>> lmp1, lmp2;
-  long rss_ours1 = 0, rss_ours2 = 0, rss_ours2p = 0, rss_lmp1 = 0, rss_lmp2 = 0;
+  long rss_ours1 = 0, rss_ours2 = 0, rss_ours2p = 0, rss_ours1n = 0, rss_ours2n = 0, rss_lmp1 = 0, rss_lmp2 = 0;
   std::string load_before, load_after;
   std::int64_t steps = 0;
 };
@@ -623,27 +626,39 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     const std::string data = work + "/lammps/" + sp.name + ".data";
     const double n = static_cast<double>(sp.n);
     for (int rep = 0; rep < reps; ++rep) {
-      for (int variant : {1, 2, 3}) {  // 1 thread, 2 threads, 2 threads with OMP_WAIT_POLICY=passive
-        const int t = variant == 1 ? 1 : 2;
-        const bool passive = variant == 3;
-        const std::string log = work + "/logs/" + sp.name + "_ours" + std::to_string(t) + (passive ? "p" : "") + "_" +
-                                std::to_string(rep) + ".log";
+      // 1 thread, the same without the energy audit, 2 threads, the same without the audit, 2 threads with
+      // OMP_WAIT_POLICY=passive: each audit-off run next to its audit-on one, so both see the same load.
+      for (int variant : {1, 4, 2, 5, 3}) {
+        const int t = variant == 1 || variant == 4 ? 1 : 2;
+        const bool passive = variant == 3, audit = variant <= 3;
+        const std::string log = work + "/logs/" + sp.name + "_ours" + std::to_string(t) + (passive ? "p" : "") +
+                                (audit ? "" : "n") + "_" + std::to_string(rep) + ".log";
         std::vector<std::pair<std::string, std::string>> env;
         if (passive) env.emplace_back("OMP_WAIT_POLICY", "passive");
-        auto r = run_child({self, "--run", file, "--threads", std::to_string(t), "--steps", std::to_string(row.steps),
-                            "--max-wall", std::to_string(max_wall)},
-                           log, env);
+        std::vector<std::string> args = {self, "--run", file, "--threads", std::to_string(t), "--steps",
+                                         std::to_string(row.steps), "--max-wall", std::to_string(max_wall)};
+        if (!audit) args.push_back("--no-audit");
+        auto r = run_child(args, log, env);
         auto kv = parse_kv(r.out);
         if (r.rc != 0 || kv.empty()) {
           std::fprintf(stderr, "bench: our run failed (rc %d), see %s\n", r.rc, log.c_str());
           return 1;
         }
-        auto& dst = variant == 1 ? row.ours1 : variant == 2 ? row.ours2 : row.ours2p;
+        auto& dst = variant == 1   ? row.ours1
+                    : variant == 2 ? row.ours2
+                    : variant == 3 ? row.ours2p
+                    : variant == 4 ? row.ours1n
+                                   : row.ours2n;
         for (const auto& [k, v] : kv) dst[k].push_back(v);
-        long& rss = variant == 1 ? row.rss_ours1 : variant == 2 ? row.rss_ours2 : row.rss_ours2p;
+        long& rss = variant == 1   ? row.rss_ours1
+                    : variant == 2 ? row.rss_ours2
+                    : variant == 3 ? row.rss_ours2p
+                    : variant == 4 ? row.rss_ours1n
+                                   : row.rss_ours2n;
         rss = std::max(rss, r.rss_kb);
         std::fprintf(stderr, "bench: %-10s ours   %d thread%s%s rep %d: %.3e particle-steps/s\n", sp.name.c_str(), t,
-                     t == 1 ? " " : "s", passive ? " (passive)" : "          ", rep + 1, kv["pss"]);
+                     t == 1 ? " " : "s", passive ? " (passive)" : audit ? "          " : " no audit ", rep + 1,
+                     kv["pss"]);
       }
       if (!lammps) continue;
       for (int p : {1, 2}) {
@@ -690,17 +705,34 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   t << "\nParticle-steps per second (grains × steps / wall time of the stepping loop; bed spheres not counted), "
        "medians of "
     << reps << " repetitions. \"passive\": the same binary run with OMP_WAIT_POLICY=passive (threads sleep at "
-       "barriers instead of spinning; matters when the cores are shared).\n\n";
-  t << "| workload | ours 1 thr: neighbour / forces / integration (s per 1000 steps) | ours 2 thr: same | ours 2 thr passive: same | "
+       "barriers instead of spinning; matters when the cores are shared). \"ours\" computes the energy audit; the "
+       "table below has our runs without it.\n\n";
+  // LAMMPS computes no energy audit: our runs with run.energy_audit = false are the like-for-like comparison.
+  t << "| workload | ours 1 thr, audit on | audit off | off/on | LAMMPS 1 rank | ours off/LAMMPS 1 | ours 2 thr, "
+       "audit on | audit off | off/on | LAMMPS 2 ranks | ours off/LAMMPS 2 | ours off 1->2 |\n"
+       "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& r : rows) {
+    const double o1 = med(r.ours1, "pss"), n1 = med(r.ours1n, "pss"), o2 = med(r.ours2, "pss"),
+                 n2 = med(r.ours2n, "pss"), l1 = med(r.lmp1, "pss"), l2 = med(r.lmp2, "pss");
+    t << "| " << r.spec.name << " | " << fmt("%.3e", o1) << " | " << fmt("%.3e", n1) << " | " << fmt("%.3f", n1 / o1)
+      << " | " << fmt("%.3e", l1) << " | " << fmt("%.2f", n1 / l1) << " | " << fmt("%.3e", o2) << " | "
+      << fmt("%.3e", n2) << " | " << fmt("%.3f", n2 / o2) << " | " << fmt("%.3e", l2) << " | " << fmt("%.2f", n2 / l2)
+      << " | " << fmt("%.2f", n2 / n1) << " |\n";
+  }
+  t << "\nThe same units and medians; \"audit off\": `--run ... --no-audit` (scene key run.energy_audit = false: "
+       "no dissipation, elastic energy or residual is computed; the trajectory is bitwise the same).\n\n";
+  t << "| workload | ours 1 thr: neighbour / forces / integration (s per 1000 steps) | ours 1 thr audit off: same | "
+       "ours 2 thr: same | ours 2 thr passive: same | "
        "ours rebuilds | contacts | LAMMPS 1 rank: Pair / Neigh / Comm / Modify+Other (s per 1000 steps) | "
-       "LAMMPS rebuilds | KE/grain at the end, ours / LAMMPS |\n|---|---|---|---|---:|---:|---|---:|---|\n";
+       "LAMMPS rebuilds | KE/grain at the end, ours / LAMMPS |\n|---|---|---|---|---|---:|---:|---|---:|---|\n";
   for (const auto& r : rows) {
     const double k1 = 1000.0 / static_cast<double>(r.steps);
     auto split = [&](const std::map<std::string, std::vector<double>>& m) {
       return fmt("%.3f", med(m, "nbr") * k1) + " / " + fmt("%.3f", med(m, "frc") * k1) + " / " +
              fmt("%.3f", med(m, "int") * k1);
     };
-    t << "| " << r.spec.name << " | " << split(r.ours1) << " | " << split(r.ours2) << " | " << split(r.ours2p) << " | "
+    t << "| " << r.spec.name << " | " << split(r.ours1) << " | " << split(r.ours1n) << " | " << split(r.ours2) << " | "
+      << split(r.ours2p) << " | "
       << fmt("%.0f", med(r.ours1, "rebuilds")) << " | " << fmt("%.0f", med(r.ours1, "contacts")) << " | "
       << fmt("%.3f", med(r.lmp1, "Pair") * k1) << " / " << fmt("%.3f", med(r.lmp1, "Neigh") * k1) << " / "
       << fmt("%.3f", med(r.lmp1, "Comm") * k1) << " / "
@@ -708,11 +740,12 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       << fmt("%.0f", med(r.lmp1, "rebuilds")) << " | " << fmt("%.4e", med(r.ours1, "ke")) << " / "
       << fmt("%.4e", med(r.lmp1, "ke_total") / static_cast<double>(r.spec.n)) << " |\n";
   }
-  t << "\n| workload | peak RSS ours 1 thr | ours 2 thr | LAMMPS 1 rank | LAMMPS 2 ranks (largest rank) | LAMMPS own "
-       "estimate, 1 rank |\n|---|---:|---:|---:|---:|---:|\n";
+  t << "\n| workload | peak RSS ours 1 thr | ours 2 thr | ours 1 thr, audit off | LAMMPS 1 rank | LAMMPS 2 ranks "
+       "(largest rank) | LAMMPS own estimate, 1 rank |\n|---|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& r : rows)
     t << "| " << r.spec.name << " | " << fmt("%.1f MiB", r.rss_ours1 / 1024.0) << " | "
-      << fmt("%.1f MiB", r.rss_ours2 / 1024.0) << " | " << fmt("%.1f MiB", r.rss_lmp1 / 1024.0) << " | "
+      << fmt("%.1f MiB", r.rss_ours2 / 1024.0) << " | " << fmt("%.1f MiB", r.rss_ours1n / 1024.0) << " | "
+      << fmt("%.1f MiB", r.rss_lmp1 / 1024.0) << " | "
       << fmt("%.1f MiB", r.rss_lmp2 / 1024.0) << " | " << fmt("%.1f MB", med(r.lmp1, "mem_mb")) << " |\n";
   t << "\n| workload | load average before | after |\n|---|---|---|\n";
   for (const auto& r : rows) t << "| " << r.spec.name << " | " << r.load_before << " | " << r.load_after << " |\n";
@@ -722,8 +755,11 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   for (const auto& r : rows) {
     if (r.spec.name == "dense20k") {
       const double o1 = med(r.ours1, "pss"), o2 = med(r.ours2, "pss"), l1 = med(r.lmp1, "pss");
-      g << "- dense stage, ours 1 thread / LAMMPS 1 rank = " << fmt("%.2f", o1 / l1) << " (goal >= 3): "
-        << (o1 / l1 >= 3 ? "met" : "NOT met") << "\n";
+      const double n1 = med(r.ours1n, "pss");
+      g << "- dense stage, ours 1 thread / LAMMPS 1 rank = " << fmt("%.2f", n1 / l1)
+        << " without the energy audit (like-for-like: LAMMPS computes none), " << fmt("%.2f", o1 / l1)
+        << " with it (goal >= 3): " << (n1 / l1 >= 3 ? "met" : "NOT met") << " without, "
+        << (o1 / l1 >= 3 ? "met" : "NOT met") << " with\n";
       const double o2p = med(r.ours2p, "pss");
       g << "- dense stage, ours 1 -> 2 threads = " << fmt("%.2f", o2 / o1) << " x default, " << fmt("%.2f", o2p / o1)
         << " x with OMP_WAIT_POLICY=passive (goal >= 1.8): " << (std::max(o2, o2p) / o1 >= 1.8 ? "met" : "NOT met")
@@ -787,9 +823,11 @@ int driver(const std::string& self, const std::string& work, int reps, const std
 // Physics check: 10^4 steps of a fixed dense pile.
 constexpr std::int64_t kTrajSteps = 10000;
 
-std::vector<Vec3> trajectory(dem::State s, int threads, std::int64_t steps, std::string* kernel = nullptr) {
+std::vector<Vec3> trajectory(dem::State s, int threads, std::int64_t steps, std::string* kernel = nullptr,
+                             bool audit = true) {
   omp_set_num_threads(threads);
-  const dem::Scene sc = bench_scene(s.n, s.box.lx, s.box.ly);
+  dem::Scene sc = bench_scene(s.n, s.box.lx, s.box.ly);
+  sc.energy_audit = audit;
   auto sim = dem::make_simulation(sc, std::move(s));
   if (kernel) *kernel = sim->pair_kernel();
   for (std::int64_t k = 0; k < steps; ++k) sim->step();
@@ -810,12 +848,12 @@ int trajectory_write(const std::string& ref, const std::string& work, int thread
   return 0;
 }
 
-int trajectory_check(const std::string& ref, int threads, double tol) {
+int trajectory_check(const std::string& ref, int threads, double tol, bool audit) {
   Workload w = load_workload(ref);
   if (w.final_pos.empty()) throw std::runtime_error("'" + ref + "' has no final_pos");
   const dem::Box box = w.state.box;
   std::string kernel;
-  const auto pos = trajectory(w.state, threads, w.ref_steps, &kernel);
+  const auto pos = trajectory(w.state, threads, w.ref_steps, &kernel, audit);
   double worst = 0;
   std::size_t at = 0;
   for (std::size_t i = 0; i < pos.size(); ++i) {
@@ -827,10 +865,10 @@ int trajectory_check(const std::string& ref, int threads, double tol) {
     moved = std::max(moved, dem::norm(dem::min_image(w.final_pos[i] - w.state.pos[i], box)));
   std::printf("trajectory check: largest displacement of a grain in the reference run: %.3e d\n", moved);
   const bool ok = worst <= tol;
-  std::printf("trajectory check: %lld steps of N = %lld on %d thread(s), %s pair kernel: max |dx| = %.3e d "
-              "(grain %zu), tolerance %.1e: %s\n",
-              static_cast<long long>(w.ref_steps), static_cast<long long>(w.state.n), threads, kernel.c_str(), worst,
-              at, tol, ok ? "PASS" : "FAIL");
+  std::printf("trajectory check: %lld steps of N = %lld on %d thread(s), %s pair kernel, energy audit %s: "
+              "max |dx| = %.3e d (grain %zu), tolerance %.1e: %s\n",
+              static_cast<long long>(w.ref_steps), static_cast<long long>(w.state.n), threads, kernel.c_str(),
+              audit ? "on" : "off", worst, at, tol, ok ? "PASS" : "FAIL");
   return ok ? 0 : 1;
 }
 
@@ -839,9 +877,10 @@ void usage() {
       "bench_settle [--work DIR] [--reps R] [--results FILE.md] [--only NAMES] [--no-lammps] [--steps-scale X]\n"
       "             [--newton on|off] [--max-wall SECONDS]\n"
       "bench_settle --prepare [--work DIR]\n"
-      "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS]\n"
+      "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS] [--no-audit]\n"
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
-      "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9]\n"
+      "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
+      "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
       "workloads: dense20k dilute20k dense2k dense200k");
 }
 
@@ -852,7 +891,7 @@ int main(int argc, char** argv) {
   int reps = 3, threads = 0;
   std::int64_t steps = 1000;
   double steps_scale = 1.0, tol = 1e-9, max_wall = 20;
-  bool lammps = true, prep_only = false;
+  bool lammps = true, prep_only = false, audit = true;
   std::ostringstream cmd;
   for (int i = 0; i < argc; ++i) cmd << (i ? " " : "") << argv[i];
   try {
@@ -867,6 +906,7 @@ int main(int argc, char** argv) {
       else if (a == "--results") results = val();
       else if (a == "--only") only = val();
       else if (a == "--no-lammps") lammps = false;
+      else if (a == "--no-audit") audit = false;
       else if (a == "--steps-scale") steps_scale = std::stod(val());
       else if (a == "--newton") newton = val();
       else if (a == "--prepare") prep_only = true;
@@ -888,8 +928,8 @@ int main(int argc, char** argv) {
       }
     }
     if (threads <= 0) threads = omp_get_max_threads();
-    if (!run_file.empty()) return run_ours(run_file, threads, steps, max_wall);
-    if (!traj_check.empty()) return trajectory_check(traj_check, threads, tol);
+    if (!run_file.empty()) return run_ours(run_file, threads, steps, max_wall, audit);
+    if (!traj_check.empty()) return trajectory_check(traj_check, threads, tol, audit);
     if (!traj_write.empty()) return trajectory_write(traj_write, work, threads, source);
     if (prep_only) {
       prepare(work, threads);
