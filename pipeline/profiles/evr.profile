@@ -8,7 +8,8 @@
 #   evr_ke_*  the stop threshold run.ke_stop from 1e-5 to 1e-8 mgd at N = 2000 in 10 x 10.
 # The N = 2000, 10 x 10, ke_stop = 1e-8, seed 1 runs are the reduced profile's own (shared cache).
 # Frames and the step cap as in the reduced profile (so that its runs are shared); the 42 d pile gets 3x the cap.
-set run.frame_every=25000 run.max_steps=2000000
+# run.energy_audit=false: no figure reads the energy audit (same trajectories bit for bit, ~1.25x faster).
+set run.frame_every=25000 run.max_steps=2000000 run.energy_audit=false
 seeds 1
 sweep evr_n_mu0     evr  packing.n+packing.cell  500+[5,5] 1000+[7,7] 2000+[10,10] 4000+[14,14] 8000+[20,20]  ; contact.mu=0 contact.restitution=0.88
 sweep evr_n_mu0.5   evr  packing.n+packing.cell  500+[5,5] 1000+[7,7] 2000+[10,10] 4000+[14,14] 8000+[20,20]  ; contact.mu=0.5 contact.restitution=0.88

@@ -5,7 +5,8 @@
 # ke_stop = 1e-8 (2e5/k_n)^(3/4), i.e. 1e-11 at 2e9; max_steps raised to 2e8 for k_n >= 2e8 (the paper needed
 # (4-8)e7 steps at 2e9). run.max_overlap is only the numerical guard; it is raised for the dilute starts,
 # whose grains land at up to ~50 sqrt(gd).
-set packing.n=20000 packing.cell=[20,20] run.frame_every=250000
+# run.energy_audit=false: no figure reads the energy audit (same trajectories bit for bit, ~1.25x faster).
+set packing.n=20000 packing.cell=[20,20] run.frame_every=250000 run.energy_audit=false
 seeds 1 2 3
 sweep mu_e0.88        2,3,4,5,6,8  contact.mu  0 0.01 0.05 0.1 0.2 0.3 0.5 0.7 1 2 5 10  ; contact.restitution=0.88
 sweep mu_e0.26        2,3          contact.mu  0 0.01 0.05 0.1 0.2 0.3 0.5 0.7 1 2 5 10  ; contact.restitution=0.26

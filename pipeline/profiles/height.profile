@@ -6,7 +6,8 @@
 #   make pipeline-results PROFILE=height && TOLERANCES=reduced pipeline/check.sh height --only z_plateau_mu_e0.26
 # Step cap 3e6 (the reduced runs at mu >= 1 settle in 0.26-0.41e6 steps; one, mu = 10 eps = 0.88 seed 2, never
 # reaches ke_stop and stops at its cap with the packing unchanged).
-set packing.n=5000 packing.cell=[10,10] run.frame_every=25000 run.max_steps=3000000
+# run.energy_audit=false: no figure reads the energy audit (same trajectories bit for bit, ~1.25x faster).
+set packing.n=5000 packing.cell=[10,10] run.frame_every=25000 run.max_steps=3000000 run.energy_audit=false
 seeds 1 2
 sweep mu_e0.88   8    contact.mu  1 10  ; contact.restitution=0.88
 sweep mu_e0.26   2,3  contact.mu  1 10  ; contact.restitution=0.26

@@ -4,7 +4,8 @@
 # to 2e6. Its tolerances in paper_targets/targets.json are smoke-level, looser than the reduced bar.
 # run.max_overlap is only the numerical guard (it does not change a trajectory that does not trip it); it is
 # raised where impacts are hard: soft spheres (k_n < 2e5) and dilute starts (phi_i < 0.1, long falls).
-set packing.n=500 packing.cell=[5,5] run.frame_every=25000
+# run.energy_audit=false: no figure reads the energy audit (same trajectories bit for bit, ~1.25x faster).
+set packing.n=500 packing.cell=[5,5] run.frame_every=25000 run.energy_audit=false
 seeds 1
 sweep mu_e0.88        2,3,4,5,6,8  contact.mu  0 0.2 0.5 1 10  ; contact.restitution=0.88
 sweep mu_e0.26        2,3          contact.mu  0 0.5 10        ; contact.restitution=0.26

@@ -25,7 +25,8 @@
 # packing no longer changes (seen: mu = 10, eps = 0.88, seed 2 still at 2.6e-7 after 1.2e7 steps; phi_i = 0.2,
 # seed 2 flat at 3e-6 from 1.6e6 steps). Such a run stops at the cap with stop_reason = "max_steps" (kept in
 # run.json, runs.dat and the report). Frames every 25000 steps feed the z(t), phi(t) convergence figure.
-set packing.n=2000 packing.cell=[10,10] run.frame_every=25000 run.max_steps=2000000
+# run.energy_audit=false: no figure reads the energy audit (same trajectories bit for bit, ~1.25x faster).
+set packing.n=2000 packing.cell=[10,10] run.frame_every=25000 run.max_steps=2000000 run.energy_audit=false
 seeds 1 2
 sweep mu_e0.88        2,3,4,5,6,8  contact.mu  0 0.05 0.1 0.2 0.3 0.5 1 10  ; contact.restitution=0.88
 sweep mu_e0.26        2,3          contact.mu  0 0.1 0.3 0.5 1 10  ; contact.restitution=0.26
