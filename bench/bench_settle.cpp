@@ -760,15 +760,19 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         << " without the energy audit (like-for-like: LAMMPS computes none), " << fmt("%.2f", o1 / l1)
         << " with it (goal >= 3): " << (n1 / l1 >= 3 ? "met" : "NOT met") << " without, "
         << (o1 / l1 >= 3 ? "met" : "NOT met") << " with\n";
-      const double o2p = med(r.ours2p, "pss");
+      const double o2p = med(r.ours2p, "pss"), n2 = med(r.ours2n, "pss");
       g << "- dense stage, ours 1 -> 2 threads = " << fmt("%.2f", o2 / o1) << " x default, " << fmt("%.2f", o2p / o1)
-        << " x with OMP_WAIT_POLICY=passive (goal >= 1.8): " << (std::max(o2, o2p) / o1 >= 1.8 ? "met" : "NOT met")
+        << " x with OMP_WAIT_POLICY=passive, " << fmt("%.2f", n2 / n1)
+        << " x without the energy audit (goal >= 1.8): " << (std::max({o2 / o1, o2p / o1, n2 / n1}) >= 1.8 ? "met" : "NOT met")
         << "\n";
-      const double best = std::max({o1, o2, o2p});
+      // The figure profiles run without the audit (pipeline/profiles/*.profile), so the paper run's rate is the
+      // best of all variants.
+      const double best = std::max({o1, o2, o2p, n1, n2});
       const double hours = 20000.0 * 5e6 / best / 3600.0;
       g << "- full paper run (N = 20000, 5e6 steps) at the best dense-stage rate ("
-        << (best == o1 ? "1 thread" : best == o2 ? "2 threads" : "2 threads, passive") << "): " << fmt("%.2f", hours)
-        << " h (goal < 1 h): " << (hours < 1 ? "met" : "NOT met") << "\n";
+        << (best == o1 ? "1 thread" : best == o2 ? "2 threads" : best == o2p ? "2 threads, passive"
+            : best == n1 ? "1 thread, audit off" : "2 threads, audit off")
+        << "): " << fmt("%.2f", hours) << " h (goal < 1 h): " << (hours < 1 ? "met" : "NOT met") << "\n";
     }
   }
   {
