@@ -451,7 +451,7 @@ class SimulationImpl final : public Simulation {
   pairs::SimdPath simd_ = pairs::SimdPath::scalar;
   pairs::HookeKernel<Frictional, Audit> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
   pairs::GatherKernel<Frictional, Audit> gather_ = nullptr;
-  bool use_gather_ = false;  // gather_ for the current neighbour list  // SIMD pair kernel, or nullptr (scalar only)
+  bool use_gather_ = false;  // gather_ for the current neighbour list
   NeighborList nl_;
   std::vector<Vec3> force_, torque_;
   std::vector<pairs::PairForce<Frictional, Audit>> out_;  // per pair: forces and torque (gathered per grain)
@@ -525,6 +525,7 @@ RunRecord begin_run(const Simulation& sim) {
 }
 
 double energy_residual(const Simulation& sim, const RunRecord& r) {
+  if (!sim.energy_audit()) return NAN;  // nothing of the balance is computed
   const auto e = sim.energies();
   const double gravity_work = r.potential0 - e.potential;
   const double lhs = e.kinetic + e.elastic + e.dissipated - gravity_work;
@@ -544,7 +545,7 @@ bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, Ru
   State& st = sim.state();
   auto observe = [&]() {
     rec.observations.push_back({st.step, st.time, sim.kinetic_energy(), sim.contact_count(), sim.max_overlap(),
-                                sim.energy_audit() ? energy_residual(sim, rec) : NAN});
+                                energy_residual(sim, rec)});
   };
   auto fail = [&](const std::string& what, std::size_t grain, const std::string& advice) {
     std::ostringstream o;

@@ -59,8 +59,24 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 }
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// What a run exercised: grain-grain and grain-bed contacts, sliding contacts (at the Coulomb cap with Δs_t ≠ 0) and
+// contacts that opened since the previous step.
 struct Seen {
   std::int64_t bed = 0, sliding = 0, opened = 0, grain = 0;
+  std::set<std::pair<std::uint32_t, std::uint32_t>> touching;  // at the previous step
+  void count(const std::vector<Contact>& contacts, int n, double mu) {
+    std::set<std::pair<std::uint32_t, std::uint32_t>> now;
+    for (const Contact& c : contacts) {
+      now.insert({c.i, c.j});
+      if (c.j >= static_cast<std::uint32_t>(n))
+        ++bed;
+      else
+        ++grain;
+      if (mu > 0 && norm2(c.ft) >= mu * mu * c.fn * c.fn * (1 - 1e-9) && norm2(c.xi) > 0) ++sliding;
+    }
+    for (const auto& c : touching) opened += now.count(c) == 0;
+    touching = std::move(now);
+  }
 };
 
 // Runs `steps` steps with the scalar kernel and with `kernel`, comparing everything after every step. False when
@@ -71,7 +87,6 @@ bool expect_kernel_matches_scalar(double mu, PairKernel kernel, const char* name
   auto sim = make_simulation(sc, dense_pile(sc), SimOptions{.pair_kernel = kernel});
   EXPECT_STREQ(ref->pair_kernel(), "scalar");
   if (std::string(sim->pair_kernel()) != name) return false;
-  std::set<std::pair<std::uint32_t, std::uint32_t>> touching;
   for (int step = 0; step < steps; ++step) {
     ref->step();
     sim->step();
@@ -94,18 +109,7 @@ bool expect_kernel_matches_scalar(double mu, PairKernel kernel, const char* name
     EXPECT_TRUE(same_bits(ref->bed_force_z(), sim->bed_force_z()));
     const std::vector<Contact> contacts = sim->contacts();  // the per-pair results: f_n, F_t, Δs_t
     EXPECT_TRUE(same_bits(ref->contacts(), contacts)) << "contacts, step " << a.step;
-    // What the run exercised.
-    std::set<std::pair<std::uint32_t, std::uint32_t>> now;
-    for (const Contact& c : contacts) {
-      now.insert({c.i, c.j});
-      if (c.j >= static_cast<std::uint32_t>(sc.n))
-        ++seen.bed;
-      else
-        ++seen.grain;
-      if (mu > 0 && norm2(c.ft) >= mu * mu * c.fn * c.fn * (1 - 1e-9) && norm2(c.xi) > 0) ++seen.sliding;
-    }
-    for (const auto& c : touching) seen.opened += now.count(c) == 0;
-    touching = std::move(now);
+    seen.count(contacts, sc.n, mu);
   }
   return true;
 }
@@ -212,7 +216,6 @@ TEST_P(AuditOff, TrajectoryBitwiseEqualToAuditedScalarRun) {
     EXPECT_TRUE(ref->energy_audit());
     EXPECT_FALSE(sim->energy_audit());
     Seen seen;
-    std::set<std::pair<std::uint32_t, std::uint32_t>> touching;
     const int steps = c.threads > 1 ? 100 : 300;
     for (int step = 0; step < steps; ++step) {
       ref->step();
@@ -231,17 +234,7 @@ TEST_P(AuditOff, TrajectoryBitwiseEqualToAuditedScalarRun) {
       const std::vector<Contact> contacts = sim->contacts();
       EXPECT_TRUE(same_bits(ref->contacts(), contacts)) << "contacts, step " << a.step;
       if (testing::Test::HasFailure()) break;  // report the first step that differs
-      std::set<std::pair<std::uint32_t, std::uint32_t>> now;
-      for (const Contact& k : contacts) {
-        now.insert({k.i, k.j});
-        if (k.j >= static_cast<std::uint32_t>(on.n))
-          ++seen.bed;
-        else
-          ++seen.grain;
-        if (c.mu > 0 && norm2(k.ft) >= c.mu * c.mu * k.fn * k.fn * (1 - 1e-9) && norm2(k.xi) > 0) ++seen.sliding;
-      }
-      for (const auto& k : touching) seen.opened += now.count(k) == 0;
-      touching = std::move(now);
+      seen.count(contacts, on.n, c.mu);
     }
     EXPECT_GT(ref->state().dissipated.total(), 0.0) << "the audited run integrates dissipation";
     EXPECT_GT(ref->energies().elastic, 0.0);

@@ -180,7 +180,7 @@ RunRecord begin_run(const Simulation& sim);
 bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& record,
                  const RunHooks& hooks);
 
-// Relative residual of the energy balance for the record's reference (meaningless without the energy audit).
+// Relative residual of the energy balance for the record's reference; NaN without the energy audit.
 double energy_residual(const Simulation& sim, const RunRecord& record);
 
 }  // namespace dem
