@@ -7,9 +7,10 @@
 //       the driver: prepares (or reuses) the workloads in DIR, runs every (workload, program, width) in a
 //       child process R times, interleaved, and prints the medians; writes FILE (Markdown) when given.
 //   bench_settle --prepare [--work DIR]          only make the workload files
-//   bench_settle --run FILE.h5 --threads T --steps S [--no-audit]
+//   bench_settle --run FILE.h5 --threads T --steps S [--no-audit] [--active-skin D]
 //       child: time S steps of our simulator on a workload file; prints one "RESULT key=value ..." line.
 //       --no-audit: the scene key run.energy_audit = false (no energy audit, as LAMMPS: the like-for-like run)
+//       --active-skin: SimOptions::active_skin (the no-audit pair loop's active list; tuning only)
 //   bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]
 //   bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]
 //       physics check: 10^4 steps of a fixed dense pile (N = 2000) from the initial state stored in REF.h5;
@@ -419,12 +420,14 @@ long max_rss_kb() {
   return ru.ru_maxrss;
 }
 
-int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit) {
+int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin) {
   omp_set_num_threads(threads);
   Workload w = load_workload(file);
   dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly);
   sc.energy_audit = audit;
-  auto sim = dem::make_simulation(sc, std::move(w.state));
+  dem::SimOptions options;
+  if (active_skin >= 0) options.active_skin = active_skin;
+  auto sim = dem::make_simulation(sc, std::move(w.state), options);
   const auto t_before = sim->timing();
   const auto builds0 = sim->neighbors().builds;
   const auto t0 = std::chrono::steady_clock::now();
@@ -447,11 +450,12 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
   const auto t = sim->timing();
   const double n = static_cast<double>(sim->state().n);
   std::printf("RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
-              "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d\n",
+              "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld\n",
               wall, n * static_cast<double>(steps) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
               t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
               static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(),
-              max_rss_kb(), omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0);
+              max_rss_kb(), omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0,
+              static_cast<long long>(t.active_builds - t_before.active_builds));
   return 0;
 }
 
@@ -881,7 +885,7 @@ void usage() {
       "bench_settle [--work DIR] [--reps R] [--results FILE.md] [--only NAMES] [--no-lammps] [--steps-scale X]\n"
       "             [--newton on|off] [--max-wall SECONDS]\n"
       "bench_settle --prepare [--work DIR]\n"
-      "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS] [--no-audit]\n"
+      "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS] [--no-audit] [--active-skin D]\n"
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
       "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
@@ -894,7 +898,7 @@ int main(int argc, char** argv) {
   std::string work = "build-bench", results, only, run_file, traj_write, traj_check, newton = "on", source;
   int reps = 3, threads = 0;
   std::int64_t steps = 1000;
-  double steps_scale = 1.0, tol = 1e-9, max_wall = 20;
+  double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1;  // < 0: SimOptions' default
   bool lammps = true, prep_only = false, audit = true;
   std::ostringstream cmd;
   for (int i = 0; i < argc; ++i) cmd << (i ? " " : "") << argv[i];
@@ -911,6 +915,7 @@ int main(int argc, char** argv) {
       else if (a == "--only") only = val();
       else if (a == "--no-lammps") lammps = false;
       else if (a == "--no-audit") audit = false;
+      else if (a == "--active-skin") active_skin = std::stod(val());
       else if (a == "--steps-scale") steps_scale = std::stod(val());
       else if (a == "--newton") newton = val();
       else if (a == "--prepare") prep_only = true;
@@ -932,7 +937,7 @@ int main(int argc, char** argv) {
       }
     }
     if (threads <= 0) threads = omp_get_max_threads();
-    if (!run_file.empty()) return run_ours(run_file, threads, steps, max_wall, audit);
+    if (!run_file.empty()) return run_ours(run_file, threads, steps, max_wall, audit, active_skin);
     if (!traj_check.empty()) return trajectory_check(traj_check, threads, tol, audit);
     if (!traj_write.empty()) return trajectory_write(traj_write, work, threads, source);
     if (prep_only) {

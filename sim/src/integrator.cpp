@@ -50,6 +50,7 @@ class SimulationImpl final : public Simulation {
       : s_(std::move(s)), p_(scene.contact_params()), gravity_(o.gravity) {
     dt_ = scene.dt();
     skin_ = scene.skin;
+    active_skin_ = std::min(o.active_skin, skin_);
     n_ = static_cast<std::size_t>(s_.n);
     // Small systems run serially: a parallel region costs a futex round trip (~5 µs), more than the work.
     par_ = omp_get_max_threads() > 1 && n_ >= kParallelMin;
@@ -98,10 +99,10 @@ class SimulationImpl final : public Simulation {
     const double h = 0.5 * dt_;
     const double g = gravity_;
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia;
-    const double lim2 = 0.25 * skin_ * skin_;
-    int moved = 0;
-    // 1. half kick, 2. drift (and the rebuild criterion)
-#pragma omp parallel for schedule(static) reduction(| : moved) if (par_)
+    const double lim2 = 0.25 * skin_ * skin_, lim2_active = 0.25 * active_skin_ * active_skin_;
+    int moved = 0, moved_active = 0;
+    // 1. half kick, 2. drift (and the rebuild criteria)
+#pragma omp parallel for schedule(static) reduction(| : moved, moved_active) if (par_)
     for (std::size_t i = 0; i < n_; ++i) {
       Vec3 v = s_.vel[i] + h * (inv_m * force_[i]);
       v.z -= h * g;
@@ -109,10 +110,14 @@ class SimulationImpl final : public Simulation {
       s_.pos[i] += dt_ * v;
       if constexpr (Frictional) s_.omega[i] += (h * inv_i) * torque_[i];
       if (norm2(s_.pos[i] - nl_.pos_at_build[i]) > lim2) moved = 1;
+      if constexpr (!Audit)
+        if (norm2(s_.pos[i] - pos_at_active_[i]) > lim2_active) moved_active = 1;
     }
     if (timed) t1 = clock::now();
-    // 3. neighbour list
+    // 3. neighbour list, and without the audit the active list
     if (moved) rebuild();
+    if constexpr (!Audit)
+      if (moved_active || active_stale_) build_active();
     if (timed) t2 = clock::now();
     // 4. forces
     compute_forces(true);
@@ -255,9 +260,10 @@ class SimulationImpl final : public Simulation {
     const std::size_t m = nl_.size();
     out_.assign(m + 1, {});  // the last record stays zero (pairs::gather_list)
     // The SIMD gather pays where rows are long (dense piles); with few pairs per grain (a falling gas) it costs
-    // more than the scalar one (same results).
-    use_gather_ = gather_ && m >= 2 * n_;
+    // more than the scalar one (same results). Without the audit: decided on the active list (build_active).
+    use_gather_ = Audit && gather_ && m >= 2 * n_;
     if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_);
+    active_stale_ = true;
     fn_.assign(m, 0.0);
     if constexpr (Audit) {
       fdn_grain_.assign(n_, Vec3{});
@@ -346,12 +352,63 @@ class SimulationImpl final : public Simulation {
     }
   }
 
-  void compute_forces(bool update) {
+  // The active list (no-audit variant only): the pairs of the neighbour list closer than d + active_skin when it
+  // is built. Until some grain has moved more than active_skin/2 since then, no other pair can touch, so the pair
+  // loop can skip them: what it would compute for them is what this leaves, a zero record, f_n = 0 and Δs_t = 0
+  // (an open contact). So the trajectory does not depend on when the list is built (a resumed run may build it at
+  // other steps): it is bitwise the audited run's (tests/sim/test_simd.cpp, AuditOff). Positions, not time: the
+  // same whatever the thread count. Rebuilt in step 3 and whenever the neighbour list changed.
+  void build_active() {
     const std::size_t m = nl_.size();
-    const pairs::PairArgs<Frictional, Audit> args{
-        nl_.i_of.data(), nl_.j.data(), s_.pos.data(), s_.vel.data(), s_.omega.data(), s_.bed.data(),
-        static_cast<std::uint32_t>(n_), s_.box, p_, dt_, update, out_.data(), fn_.data(), s_.history.xi.data()};
-    const std::size_t nblocks = sums_.size();
+    // kk·3 (Δs_t offsets in doubles) must fit the SIMD kernels' 32-bit lanes.
+    if (m > 0x7fffffffu / 3) throw std::length_error("neighbour list too long for the active list (> 7e8 pairs)");
+    // A 1e-9 d margin over the displacement bound, for the rounding of both distance tests.
+    const double c = 1.0 + active_skin_ + 1e-9, c2 = c * c;
+    active_.clear();
+    active_i_.clear();
+    active_j_.clear();
+    active_mask_.assign(m, 0);
+    for (std::size_t k = 0; k < m; ++k) {
+      if (separation(k).second < c2) {
+        active_.push_back(static_cast<std::uint32_t>(k));
+        active_i_.push_back(nl_.i_of[k]);
+        active_j_.push_back(nl_.j[k]);
+        active_mask_[k] = 1;
+      } else {
+        out_[k] = {};
+        fn_[k] = 0;
+        if constexpr (Frictional) s_.history.xi[k] = Vec3{};
+      }
+    }
+    pos_at_active_ = s_.pos;
+    use_gather_ = gather_ && active_.size() >= 2 * n_;
+    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, active_mask_.data());
+    active_stale_ = false;
+    ++timing_.active_builds;
+  }
+
+  void compute_forces(bool update) {
+    if constexpr (!Audit)
+      if (active_stale_) build_active();
+    // With the audit every pair of the list in order (its energy sums depend on the pair index); without it the
+    // active list.
+    const std::size_t m = Audit ? nl_.size() : active_.size();
+    const pairs::PairArgs<Frictional, Audit> args{Audit ? nl_.i_of.data() : active_i_.data(),
+                                                  Audit ? nl_.j.data() : active_j_.data(),
+                                                  Audit ? nullptr : active_.data(),
+                                                  s_.pos.data(),
+                                                  s_.vel.data(),
+                                                  s_.omega.data(),
+                                                  s_.bed.data(),
+                                                  static_cast<std::uint32_t>(n_),
+                                                  s_.box,
+                                                  p_,
+                                                  dt_,
+                                                  update,
+                                                  out_.data(),
+                                                  fn_.data(),
+                                                  s_.history.xi.data()};
+    const std::size_t nblocks = (m + kPairBlock - 1) / kPairBlock;
     PairSums* sums = sums_.data();
     const pairs::HookeKernel<Frictional, Audit> kernel = kernel_;
 #pragma omp parallel for schedule(static) if (par_)
@@ -453,6 +510,12 @@ class SimulationImpl final : public Simulation {
   pairs::GatherKernel<Frictional, Audit> gather_ = nullptr;
   bool use_gather_ = false;  // gather_ for the current neighbour list
   NeighborList nl_;
+  // The active list (build_active; no-audit variant): pairs k, their i and j, which k are in it, reference positions.
+  std::vector<std::uint32_t> active_, active_i_, active_j_;
+  std::vector<std::uint8_t> active_mask_;
+  std::vector<Vec3> pos_at_active_;
+  double active_skin_ = 0.01;
+  bool active_stale_ = true;
   std::vector<Vec3> force_, torque_;
   std::vector<pairs::PairForce<Frictional, Audit>> out_;  // per pair: forces and torque (gathered per grain)
   std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list)

@@ -1,6 +1,6 @@
 // The Hooke pair kernel, written once with GCC vector extensions over a vector `vd` of kW doubles (one pair per
 // lane). pair_kernels_simd.cpp includes this file twice, inside an AVX-512 (kW = 8) and an AVX2 (kW = 4) target
-// region, after that ISA's types (vd, vl, vu, vi), vsqrt(), gather_xyz(), any() and all(). It is
+// region, after that ISA's types (vd, vl, vu, vi), vsqrt(), gather_xyz(), store_lanes(), any() and all(). It is
 // scalar_pairs<Frictional, LawKind::hooke> (pair_kernels.hpp) operation for operation: the same IEEE adds,
 // multiplies, divides and square roots in the same order (no FMA: this library is compiled with
 // -ffp-contract=off), the branches of the scalar code turned into lane selects. So every pair force, Δs_t and
@@ -65,13 +65,44 @@ inline void store3(Vec3* at, const V3& v) {
   std::memcpy(d + 2 * kW, &c2, sizeof c2);
 }
 
+// The per-pair arrays of the kW lanes of positions k … k + kW − 1 (PairArgs): with the audit the pairs k … k + kW − 1
+// (contiguous loads and stores), without it the pairs kk[l] = idx[k + l] of the active list (per-lane ones).
+template <int C>
+inline void store_records(double* out, const vd (&c)[C]) {
+  store_lanes(out, c, [](int l) { return std::size_t{C} * static_cast<std::size_t>(l); });
+}
+template <bool Audit, int C>
+inline void store_pairs(double* base, std::size_t k, vu kk, const vd (&c)[C]) {
+  if constexpr (Audit) store_records(base + C * k, c);
+  else store_lanes(base, c, [kk](int l) { return std::size_t{C} * kk[l]; });
+}
+template <bool Audit>
+inline V3 load_pairs3(const Vec3* base, std::size_t k, vu kk) {
+  if constexpr (Audit) return load3(base + k);
+  else return gather3(base, reinterpret_cast<vi>(kk * 3u));
+}
+template <bool Audit>
+inline void store_pairs3(Vec3* base, std::size_t k, vu kk, const V3& v) {
+  if constexpr (Audit) {
+    store3(base + k, v);
+  } else {
+    const vd c[3] = {v.x, v.y, v.z};
+    store_pairs<false>(reinterpret_cast<double*>(base), k, kk, c);
+  }
+}
+template <bool Audit>
+inline void store_pairs1(double* base, std::size_t k, vu kk, vd v) {
+  if constexpr (Audit) std::memcpy(base + k, &v, sizeof v);
+  else for (int l = 0; l < kW; ++l) base[kk[l]] = v[l];
+}
+
 // Energy accumulators of kW lanes (see PairSums).
 struct Lanes {
   vd elastic, d_normal, d_tangential, d_coulomb, max_overlap;
   vl contacts;
 };
 
-// Pairs k … k + kW − 1.
+// Positions k … k + kW − 1.
 template <bool Frictional, bool Audit>
 [[gnu::always_inline]] inline void hooke_group(const PairArgs<Frictional, Audit>& a, std::size_t k, Lanes& acc) {
   constexpr double radius = units::radius;
@@ -82,9 +113,12 @@ template <bool Frictional, bool Audit>
   const double lx = a.box.lx, ly = a.box.ly;
   const vd zero = {}, one = zero + 1.0, m_grain = zero + 0.5 * units::mass, m_bed = zero + units::mass;
   const V3 zero3 = {zero, zero, zero};
-  vu i, j;
+  vu i, j, kk{};
   std::memcpy(&i, a.ii + k, sizeof i);
   std::memcpy(&j, a.jj + k, sizeof j);
+  if constexpr (!Audit) std::memcpy(&kk, a.idx + k, sizeof kk);
+  constexpr std::size_t rec = sizeof(a.out[0]) / sizeof(double);  // doubles per PairForce record
+  double* const out = reinterpret_cast<double*>(a.out);
   const vi bed32 = j >= a.n;
   const vl is_bed = __builtin_convertvector(bed32, vl);
   // Element offsets 3·slot into the Vec3 arrays; the lanes that do not use an array read its element 0.
@@ -105,10 +139,14 @@ template <bool Frictional, bool Audit>
         const vd xi2 = dot(xi, xi);
         if (a.update) acc.d_coulomb = xi2 != zero ? acc.d_coulomb + 0.5 * f * p.kt * xi2 : acc.d_coulomb;
       }
-      store3(a.xi + k, zero3);
+      store_pairs3<Audit>(a.xi, k, kk, zero3);
     }
-    std::memset(static_cast<void*>(a.out + k), 0, kW * sizeof(a.out[0]));
-    std::memset(a.fn + k, 0, kW * sizeof(double));
+    if constexpr (Audit) {
+      std::memset(static_cast<void*>(a.out + k), 0, kW * sizeof(a.out[0]));
+    } else {
+      for (int l = 0; l < kW; ++l) a.out[kk[l]] = {};
+    }
+    store_pairs1<Audit>(a.fn, k, kk, zero);
     return;
   }
   acc.contacts -= ~open;
@@ -129,13 +167,13 @@ template <bool Frictional, bool Audit>
     acc.elastic = open ? acc.elastic : acc.elastic + 0.5 * p.kn * delta * delta;
   }
   const vd fn_out = open ? zero : fn;
-  std::memcpy(a.fn + k, &fn_out, sizeof fn_out);
+  store_pairs1<Audit>(a.fn, k, kk, fn_out);
   if constexpr (Frictional) {
     const V3 vt = v - vn * nrm;
     const V3 oi = gather3(a.omega, i3);
     const V3 w = select(is_bed, radius * oi, radius * (oi + gather3(a.omega, j3)));
     const V3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
-    V3 xi = load3(a.xi + k);
+    V3 xi = load_pairs3<Audit>(a.xi, k, kk);
     [[maybe_unused]] vd xi2_old, u_old;
     if constexpr (Audit) {
       xi2_old = dot(xi, xi);
@@ -150,10 +188,12 @@ template <bool Frictional, bool Audit>
     const vd ft2 = dot(ft, ft);
     const vd cap = p.mu * fabs(fn);
     const vl capped = ft2 > cap * cap;
-    const vl xi_nonzero = dot(xi, xi) != zero;
-    const V3 ft_capped = (cap / vsqrt(ft2)) * ft;
-    ft = select(capped, select(xi_nonzero, ft_capped, zero3), ft);
-    if (p.kt > 0) xi = select(capped & xi_nonzero, (-1.0 / p.kt) * ((1.0 / f) * ft_capped + damp), xi);
+    if (any(capped)) {  // a square root and two divisions saved where no contact of the group slides
+      const vl xi_nonzero = dot(xi, xi) != zero;
+      const V3 ft_capped = (cap / vsqrt(ft2)) * ft;
+      ft = select(capped, select(xi_nonzero, ft_capped, zero3), ft);
+      if (p.kt > 0) xi = select(capped & xi_nonzero, (-1.0 / p.kt) * ((1.0 / f) * ft_capped + damp), xi);
+    }
     if constexpr (Audit) {  // energy terms
       const vd u_new = 0.5 * f * p.kt * dot(xi, xi);
       acc.elastic = open ? acc.elastic : acc.elastic + u_new;
@@ -164,23 +204,23 @@ template <bool Frictional, bool Audit>
       // An opening contact drops Δs_t and the spring energy 0.5 f_old k_t |Δs_t|² = u_old it stored.
       if (a.update) acc.d_coulomb = open & (xi2_old != zero) ? acc.d_coulomb + u_old : acc.d_coulomb;
     }
-    store3(a.xi + k, select(open, zero3, xi));
+    store_pairs3<Audit>(a.xi, k, kk, select(open, zero3, xi));
     const V3 fp = select(open, zero3, fn * nrm + ft), tq = select(open, zero3, -radius * cross(nrm, ft));
     if constexpr (Audit) {
       const V3 ftan = select(open, zero3, ft);
-      const vd out[12] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z, tq.x, tq.y, tq.z, ftan.x, ftan.y, ftan.z};
-      store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<true, true>: f, fdn, tq, ftan
+      const vd rec12[12] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z, tq.x, tq.y, tq.z, ftan.x, ftan.y, ftan.z};
+      store_records(out + rec * k, rec12);  // PairForce<true, true>: f, fdn, tq, ftan
     } else {
-      const vd out[6] = {fp.x, fp.y, fp.z, tq.x, tq.y, tq.z};
-      store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<true, false>: f, tq
+      const vd c[6] = {fp.x, fp.y, fp.z, tq.x, tq.y, tq.z};
+      store_pairs<false>(out, k, kk, c);  // PairForce<true, false>: f, tq
     }
   } else {
     const V3 fp = select(open, zero3, fn * nrm);
     if constexpr (Audit) {
-      const vd out[6] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z};
-      store_records(reinterpret_cast<double*>(a.out + k), out);  // PairForce<false, true>: f, fdn
+      const vd rec6[6] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z};
+      store_records(out + rec * k, rec6);  // PairForce<false, true>: f, fdn
     } else {
-      store3(reinterpret_cast<Vec3*>(a.out + k), fp);  // PairForce<false, false>: f, kW contiguous Vec3
+      store_pairs3<false>(reinterpret_cast<Vec3*>(out), k, kk, fp);  // PairForce<false, false>: f
     }
   }
 }

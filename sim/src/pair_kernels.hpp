@@ -69,11 +69,14 @@ struct PairForce<true, false> {
   Vec3 f, tq;
 };
 
-// Everything the pair loop reads and writes, as raw arrays indexed by grain slot or by pair k.
+// Everything the pair loop reads and writes, as raw arrays indexed by grain slot or by pair k. The loop runs over
+// positions p: with the energy audit p is the pair k itself (every pair of the neighbour list, in order); without
+// it, p runs over the active list (pairs that can touch before its next build, integrator.cpp) and k = idx[p].
 template <bool Frictional, bool Audit>
 struct PairArgs {
-  const std::uint32_t* ii;  // owner i of pair k
-  const std::uint32_t* jj;  // partner: grain j < n, or bed sphere j − n
+  const std::uint32_t* ii;  // owner i of position p
+  const std::uint32_t* jj;  // partner of position p: grain j < n, or bed sphere j − n
+  const std::uint32_t* idx;  // pair k of position p; nullptr: k = p
   const Vec3* pos;
   const Vec3* vel;
   const Vec3* omega;  // frictional only
@@ -83,12 +86,12 @@ struct PairArgs {
   ContactParams p;
   double dt;
   bool update;  // increment Δs_t and integrate dissipation (false for the setup evaluation)
-  PairForce<Frictional, Audit>* out;
-  double* fn;  // signed normal force (Eq. 2)
-  Vec3* xi;    // Δs_t (frictional only)
+  PairForce<Frictional, Audit>* out;  // by pair k
+  double* fn;  // signed normal force (Eq. 2), by pair k
+  Vec3* xi;    // Δs_t (frictional only), by pair k
 };
 
-// Pairs [k0, k1) of one block starting at a multiple of kLanes, one at a time. Without the audit (Audit = false)
+// Positions [k0, k1) of one block starting at a multiple of kLanes, one at a time. Without the audit (Audit = false)
 // the energy terms are left out; what the trajectory depends on (f, torque, f_n, Δs_t) is computed by the same
 // operations either way, so it is bitwise the same.
 template <bool Frictional, LawKind L, bool Audit>
@@ -99,9 +102,10 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
   const double dt = a.dt;
   [[maybe_unused]] const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
   const bool update = a.update;
-  for (std::size_t k = k0; k < k1; ++k) {
-    [[maybe_unused]] const std::size_t l = k % kLanes;
-    const std::uint32_t i = a.ii[k], j = a.jj[k];
+  for (std::size_t q = k0; q < k1; ++q) {
+    const std::size_t k = a.idx ? a.idx[q] : q;
+    [[maybe_unused]] const std::size_t l = k % kLanes;  // with the audit k = q
+    const std::uint32_t i = a.ii[q], j = a.jj[q];
     const bool is_bed = j >= a.n;
     const Vec3 pj = is_bed ? a.bed[j - a.n] : a.pos[j];
     const Vec3 d = min_image(a.pos[i] - pj, a.box);
@@ -198,10 +202,12 @@ struct GatherArgs {
 
 // The order of scalar_gather as one flat list, for the SIMD gather (one loop without data-dependent branches): for
 // each grain its own row, then its transposed list; entry = pair k | kRev (subtracted) | kLast (the grain's last
-// entry). A grain without pairs gets one entry for the zero record m. Rebuilt with the neighbour list.
+// entry). A grain without pairs gets one entry for the zero record m. Rebuilt with the neighbour list. With
+// `keep`, only the pairs k with keep[k] ≠ 0 (the active list): the others' records are zero, and leaving a zero out
+// of a sum changes no bit of it (the running sum starts at +0 and so is never −0, and x + (±0) = x for x ≠ −0).
 constexpr std::uint32_t kRev = 1u << 30, kLast = 1u << 31, kPairOf = kRev - 1;
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
-                 std::vector<std::uint32_t>& list_start);
+                 std::vector<std::uint32_t>& list_start, const std::uint8_t* keep = nullptr);
 // The transposed list reads the records in random order: prefetch that many entries ahead.
 constexpr std::size_t kGatherPrefetch = 16;
 
@@ -237,8 +243,9 @@ void scalar_gather(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
   }
 }
 
-// SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do pairs [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)
-// and return where they stopped; the caller finishes the block with scalar_pairs().
+// SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do positions [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)
+// and return where they stopped; the caller finishes the block with scalar_pairs(). Without the audit they need
+// PairArgs::idx (the active list).
 enum class SimdPath { scalar, avx2, avx512 };  // in increasing order of width
 template <bool Frictional, bool Audit>
 using HookeKernel = std::size_t (*)(const PairArgs<Frictional, Audit>&, std::size_t k0, std::size_t k1, PairSums&);

@@ -48,6 +48,7 @@ inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
   z = reinterpret_cast<vd>(_mm512_shuffle_f64x2(z03, z47, 0x44));
 }
 inline bool any(vi m) { return _mm256_movemask_epi8(reinterpret_cast<__m256i>(m)) != 0; }
+inline bool any(vl m) { return _mm512_movepi64_mask(reinterpret_cast<__m512i>(m)) != 0; }
 inline bool all(vl m) { return _mm512_movepi64_mask(reinterpret_cast<__m512i>(m)) == 0xff; }
 // The lanes of four vectors as 4-tuples: u[l] = (c[0][l], …, c[3][l] | c[0][l + 4], …, c[3][l + 4]), l < 4.
 inline void tuples4(const __m512d* c, __m512d (&u)[4]) {
@@ -59,31 +60,28 @@ inline void tuples4(const __m512d* c, __m512d (&u)[4]) {
   u[2] = _mm512_permutex2var_pd(t0, odd, t2);
   u[3] = _mm512_permutex2var_pd(t1, odd, t3);
 }
-// Lane l of the C vectors c goes to doubles out[C·l … C·l + C − 1] (PairForce records; C = 6 or 12): an 8 × 8
-// transpose of c[0 … 7] (C = 6: two zero vectors), then for C = 12 the 4-tuples of c[8 … 11].
-template <int C>
-inline void store_records(double* out, const vd (&c)[C]) {
-  static_assert(C == 6 || C == 12);
+// Lane l of the C vectors c goes to the C doubles at base + at(l): an 8 × 8 transpose of c[0 … 7] (zero vectors
+// beyond C), masked stores of each lane's first min(C, 8) doubles, then for C = 12 the 4-tuples of c[8 … 11].
+// Records (PairForce; C = 3, 6 or 12) and Δs_t (C = 3); at(l) = C·l for consecutive ones.
+template <int C, class At>
+inline void store_lanes(double* base, const vd (&c)[C], At at) {
+  static_assert(C == 3 || C == 6 || C == 12);
+  constexpr __mmask8 mask = C >= 8 ? 0xff : static_cast<__mmask8>((1u << C) - 1);
   __m512d in[8], lo[4], hi[4];
   for (int q = 0; q < 8; ++q) in[q] = q < C ? reinterpret_cast<__m512d>(c[q]) : _mm512_setzero_pd();
   tuples4(in, lo);
   tuples4(in + 4, hi);
   for (int l = 0; l < 4; ++l) {
     const __m512d row = _mm512_shuffle_f64x2(lo[l], hi[l], 0x44), row4 = _mm512_shuffle_f64x2(lo[l], hi[l], 0xee);
-    if constexpr (C == 6) {
-      _mm512_mask_storeu_pd(out + 6 * l, 0x3f, row);
-      _mm512_mask_storeu_pd(out + 6 * (l + 4), 0x3f, row4);
-    } else {
-      _mm512_storeu_pd(out + 12 * l, row);
-      _mm512_storeu_pd(out + 12 * (l + 4), row4);
-    }
+    _mm512_mask_storeu_pd(base + at(l), mask, row);
+    _mm512_mask_storeu_pd(base + at(l + 4), mask, row4);
   }
   if constexpr (C == 12) {
     for (int q = 0; q < 4; ++q) in[q] = reinterpret_cast<__m512d>(c[8 + q]);
     tuples4(in, lo);
     for (int l = 0; l < 4; ++l) {
-      _mm256_storeu_pd(out + 12 * l + 8, _mm512_castpd512_pd256(lo[l]));
-      _mm256_storeu_pd(out + 12 * (l + 4) + 8, _mm512_extractf64x4_pd(lo[l], 1));
+      _mm256_storeu_pd(base + at(l) + 8, _mm512_castpd512_pd256(lo[l]));
+      _mm256_storeu_pd(base + at(l + 4) + 8, _mm512_extractf64x4_pd(lo[l], 1));
     }
   }
 }
@@ -170,6 +168,7 @@ inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
   z = reinterpret_cast<vd>(_mm256_permute2f128_pd(xz01, xz23, 0x31));
 }
 inline bool any(vi m) { return _mm_movemask_epi8(reinterpret_cast<__m128i>(m)) != 0; }
+inline bool any(vl m) { return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0; }
 inline bool all(vl m) { return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) == 0xf; }
 // 4 × 4 transpose of c[0 … 3]: row l = (c[0][l], …, c[3][l]).
 inline void transpose4(const vd* c, __m256d (&row)[4]) {
@@ -182,21 +181,29 @@ inline void transpose4(const vd* c, __m256d (&row)[4]) {
   row[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
   row[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
-// Lane l of the C vectors c goes to doubles out[C·l … C·l + C − 1] (PairForce records; C = 6 or 12).
-template <int C>
-inline void store_records(double* out, const vd (&c)[C]) {
+// Lane l of the C vectors c goes to the C doubles at base + at(l) (as in the AVX-512 region; C = 3, 6 or 12).
+template <int C, class At>
+inline void store_lanes(double* base, const vd (&c)[C], At at) {
+  static_assert(C == 3 || C == 6 || C == 12);
   __m256d row[4];
-  for (int b = 0; b + 4 <= C; b += 4) {
-    transpose4(c + b, row);
-    for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out + C * l + b, row[l]);
+  if constexpr (C == 3) {
+    const vd xyz0[4] = {c[0], c[1], c[2], vd{}};
+    transpose4(xyz0, row);
+    const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
+    for (int l = 0; l < 4; ++l) _mm256_maskstore_pd(base + at(l), xyz, row[l]);
+  } else {
+    for (int b = 0; b + 4 <= C; b += 4) {
+      transpose4(c + b, row);
+      for (int l = 0; l < 4; ++l) _mm256_storeu_pd(base + at(l) + b, row[l]);
+    }
   }
   if constexpr (C == 6) {
     const __m256d c4 = reinterpret_cast<__m256d>(c[4]), c5 = reinterpret_cast<__m256d>(c[5]);
     const __m256d even = _mm256_unpacklo_pd(c4, c5), odd = _mm256_unpackhi_pd(c4, c5);  // lanes 0 | 2, 1 | 3
-    _mm_storeu_pd(out + 4, _mm256_castpd256_pd128(even));
-    _mm_storeu_pd(out + 6 + 4, _mm256_castpd256_pd128(odd));
-    _mm_storeu_pd(out + 12 + 4, _mm256_extractf128_pd(even, 1));
-    _mm_storeu_pd(out + 18 + 4, _mm256_extractf128_pd(odd, 1));
+    _mm_storeu_pd(base + at(0) + 4, _mm256_castpd256_pd128(even));
+    _mm_storeu_pd(base + at(1) + 4, _mm256_castpd256_pd128(odd));
+    _mm_storeu_pd(base + at(2) + 4, _mm256_extractf128_pd(even, 1));
+    _mm_storeu_pd(base + at(3) + 4, _mm256_extractf128_pd(odd, 1));
   }
 }
 #include "pair_kernel_simd.inc"
@@ -222,15 +229,17 @@ template HookeKernel<false, false> hooke_kernel<false, false>(SimdPath);
 template HookeKernel<true, false> hooke_kernel<true, false>(SimdPath);
 
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
-                 std::vector<std::uint32_t>& list_start) {
+                 std::vector<std::uint32_t>& list_start, const std::uint8_t* keep) {
   if (nl.size() >= kRev) throw std::length_error("gather_list: more than 2^30 pairs");
   const auto m = static_cast<std::uint32_t>(nl.size());
   list.clear();
   list_start.resize(n + 1);
   for (std::size_t i = 0; i < n; ++i) {
     list_start[i] = static_cast<std::uint32_t>(list.size());
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) list.push_back(k);
-    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q) list.push_back(nl.rev_pair[q] | kRev);
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
+      if (!keep || keep[k]) list.push_back(k);
+    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q)
+      if (!keep || keep[nl.rev_pair[q]]) list.push_back(nl.rev_pair[q] | kRev);
     if (list.size() == list_start[i]) list.push_back(m);  // the zero record
     list.back() |= kLast;
   }

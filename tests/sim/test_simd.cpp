@@ -15,6 +15,7 @@
 
 #include "dem/integrator.hpp"
 #include "dem/setup.hpp"
+#include "test_support.hpp"
 
 using namespace dem;
 
@@ -178,7 +179,8 @@ TEST(SimdKernel, FrictionlessPileBitwiseEqualToScalar) { check_both_kernels(0.0)
 // storage order, contact history, contacts (f_n, F_t, Δs_t), contact count, max overlap, KE. The audited run must
 // have integrated some dissipation, the unaudited none (it really is the other variant). `threads` = 2 uses a
 // pile of N = 1152 ≥ the serial threshold, with cell sorting forced on, so the parallel loops and the permutation
-// run too (100 steps instead of 300: 2-thread barriers crawl when the machine's other core is busy).
+// run too (100 steps instead of 300: 2-thread barriers crawl when the machine's other core is busy). The unaudited
+// pair loop visits only its active list (integrator.cpp, build_active), rebuilt here every few steps.
 struct AuditCase {
   double mu;
   LawKind law;
@@ -209,7 +211,10 @@ TEST_P(AuditOff, TrajectoryBitwiseEqualToAuditedScalarRun) {
   for (const auto& [kernel, name] : {std::pair{PairKernel::scalar, "scalar"}, std::pair{PairKernel::avx2, "avx2"},
                                      std::pair{PairKernel::avx512, "avx512"}}) {
     auto ref = make_simulation(on, dense_pile(on), SimOptions{.sort_min = sort_min, .pair_kernel = PairKernel::scalar});
-    auto sim = make_simulation(off, dense_pile(off), SimOptions{.sort_min = sort_min, .pair_kernel = kernel});
+    // A small active skin (SimOptions::active_skin): the active list is rebuilt every few steps, and each build
+    // must leave the trajectory alone.
+    auto sim = make_simulation(off, dense_pile(off),
+                               SimOptions{.sort_min = sort_min, .pair_kernel = kernel, .active_skin = 0.002});
     if (std::string(sim->pair_kernel()) != name) continue;  // this CPU lacks it, or Hertz (scalar only)
     SCOPED_TRACE(name);
     ++ran;
@@ -240,6 +245,7 @@ TEST_P(AuditOff, TrajectoryBitwiseEqualToAuditedScalarRun) {
     EXPECT_GT(ref->energies().elastic, 0.0);
     EXPECT_EQ(sim->state().dissipated.total(), 0.0) << "the unaudited run integrates none";
     EXPECT_EQ(sim->energies().elastic, 0.0);
+    EXPECT_GE(sim->timing().active_builds, steps / 20) << "the active list was rebuilt during the run";
     EXPECT_GT(seen.grain, 100000);
     EXPECT_GT(seen.bed, 100);
     EXPECT_GT(seen.opened, 100);
@@ -266,6 +272,37 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(i.param.law == LawKind::hertz ? "Hertz" : "Hooke") +
              (i.param.mu > 0 ? "Frictional" : "Frictionless") + std::to_string(i.param.threads) + "Threads";
     });
+
+// The active list's bound, at its sharpest: two grains approaching head-on, each at the same speed, so their gap
+// closes twice as fast as either moves. Started just inside d + active_skin (in the list from the start) and just
+// outside it (the list must be rebuilt before they touch), the unaudited run must stay bitwise the audited scalar
+// run's through the collision. A cut-off of d + active_skin/2 fails both.
+TEST(ActiveList, HeadOnPairAtTheBoundIsCaughtInTime) {
+  constexpr double skin = 0.01;  // SimOptions::active_skin
+  for (const double gap : {0.75 * skin, 1.5 * skin}) {
+    SCOPED_TRACE(gap);
+    Scene on = test::scene_with(2e5, 0.88, 0.5), off = on;
+    off.energy_audit = false;
+    const double r0 = 1.0 + gap;
+    const State s = test::two_grains({5 - r0 / 2, 5, 5}, {0.5, 0, 0}, {5 + r0 / 2, 5, 5}, {-0.5, 0, 0});
+    auto ref = make_simulation(on, s, SimOptions{.gravity = 0, .pair_kernel = PairKernel::scalar});
+    auto sim = make_simulation(off, s, SimOptions{.gravity = 0, .active_skin = skin});
+    int touching = 0;
+    for (int step = 0; step < 400 && !testing::Test::HasFailure(); ++step) {
+      ref->step();
+      sim->step();
+      EXPECT_TRUE(same_bits(ref->state().pos, sim->state().pos)) << "positions, step " << step + 1;
+      EXPECT_TRUE(same_bits(ref->state().vel, sim->state().vel)) << "velocities, step " << step + 1;
+      EXPECT_TRUE(same_bits(ref->contacts(), sim->contacts())) << "contacts, step " << step + 1;
+      touching += sim->contact_count() > 0;
+    }
+    EXPECT_GT(touching, 5) << "the grains collided";
+    EXPECT_LT(sim->state().vel[0].x, 0.0) << "and bounced";
+    if (gap > skin) {
+      EXPECT_GE(sim->timing().active_builds, 2) << "the list was rebuilt in time";
+    }
+  }
+}
 
 // Without the audit the observations carry no residual (NaN; the output omits the dataset) and the scene says so
 // in its canonical text; the default scene's text has no such line, so its SHA-256 (the run identity) is the one it

@@ -4,7 +4,8 @@
 //   1. half kick   v ← v + (δt/2)(F/m − g ẑ),   ω ← ω + (δt/2) T/I          (I = m d²/10)
 //   2. drift       x ← x + δt v
 //   3. neighbour list rebuilt if some grain moved more than skin/2 since the last build (x, y wrapped then;
-//      contact history re-keyed, so it survives the rebuild)
+//      contact history re-keyed, so it survives the rebuild); without the energy audit, the active list (pairs
+//      within d + active_skin, SimOptions) rebuilt after that or if some grain moved more than active_skin/2
 //   4. forces      pair loop at the new positions with the half-step velocities v, ω (so the dashpots and
 //                  the Δs_t increment see half-step velocities, as in LAMMPS); Δs_t ← Δs_t + v_tr δt;
 //                  dissipated energy integrated with the same velocities
@@ -82,6 +83,7 @@ struct Carry {
 struct StepTiming {
   double neighbor = 0, forces = 0, integration = 0;  // wall seconds since construction (sampled: 1 step in 16, ×16)
   std::int64_t steps = 0;
+  std::int64_t active_builds = 0;  // builds of the active list (no-audit variant; integrator.cpp)
 };
 
 struct Energies {
@@ -134,6 +136,10 @@ struct SimOptions {
   // Grains are re-sorted by cell at every neighbour-list rebuild when N ≥ sort_min (memory locality).
   std::int64_t sort_min = 4096;
   PairKernel pair_kernel = PairKernel::automatic;
+  // Without the energy audit the pair loop visits only the pairs closer than d + active_skin (capped at the skin)
+  // when its list was built, rebuilt once a grain has moved active_skin/2 (step 3). Speed only: the trajectory is
+  // the same for any value.
+  double active_skin = 0.01;
 };
 // `carry` (from a checkpoint) restores the forces and list reference positions instead of evaluating
 // forces afresh; positions are then not re-wrapped.
