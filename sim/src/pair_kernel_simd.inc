@@ -24,10 +24,20 @@ inline vd select(vl m, vd a, vd b) { return m ? a : b; }
 inline V3 select(vl m, const V3& a, const V3& b) { return {m ? a.x : b.x, m ? a.y : b.y, m ? a.z : b.z}; }
 inline vd fabs(vd x) { return reinterpret_cast<vd>(reinterpret_cast<vl>(x) & 0x7fffffffffffffffLL); }
 
-// Grains at slots `slot3`/3 of a grain-indexed array (positions, velocities, spins, bed).
-inline V3 gather3(const Vec3* base, vi slot3) {
+// Element offsets 3·slot of the lanes, in memory: the gathers read them as scalars (one vector store instead of a
+// lane extraction per load, and the i and j offsets serve three arrays each).
+struct Slots {
+  alignas(32) std::int32_t at[kW];
+};
+inline Slots slots(vi slot3) {
+  Slots s;
+  std::memcpy(s.at, &slot3, sizeof s.at);
+  return s;
+}
+// Grains at slots `slot3`/3 of a grain-indexed array (positions, velocities, spins, bed; Δs_t by pair).
+inline V3 gather3(const Vec3* base, const Slots& slot3) {
   V3 v;
-  gather_xyz(reinterpret_cast<const double*>(base), slot3, v.x, v.y, v.z);
+  gather_xyz(reinterpret_cast<const double*>(base), slot3.at, v.x, v.y, v.z);
   return v;
 }
 // kW consecutive pairs of a pair-indexed array: 3·kW contiguous doubles in three vectors c0, c1, c2; lane l of
@@ -71,15 +81,16 @@ template <int C>
 inline void store_records(double* out, const vd (&c)[C]) {
   store_lanes(out, c, [](int l) { return std::size_t{C} * static_cast<std::size_t>(l); });
 }
-template <bool Audit, int C>
+// Records of `stride` doubles, the first C of them written.
+template <bool Audit, std::size_t Stride, int C>
 inline void store_pairs(double* base, std::size_t k, vu kk, const vd (&c)[C]) {
-  if constexpr (Audit) store_records(base + C * k, c);
-  else store_lanes(base, c, [kk](int l) { return std::size_t{C} * kk[l]; });
+  if constexpr (Audit) store_lanes(base + Stride * k, c, [](int l) { return Stride * static_cast<std::size_t>(l); });
+  else store_lanes(base, c, [kk](int l) { return Stride * kk[l]; });
 }
 template <bool Audit>
 inline V3 load_pairs3(const Vec3* base, std::size_t k, vu kk) {
   if constexpr (Audit) return load3(base + k);
-  else return gather3(base, reinterpret_cast<vi>(kk * 3u));
+  else return gather3(base, slots(reinterpret_cast<vi>(kk * 3u)));
 }
 template <bool Audit>
 inline void store_pairs3(Vec3* base, std::size_t k, vu kk, const V3& v) {
@@ -87,7 +98,7 @@ inline void store_pairs3(Vec3* base, std::size_t k, vu kk, const V3& v) {
     store3(base + k, v);
   } else {
     const vd c[3] = {v.x, v.y, v.z};
-    store_pairs<false>(reinterpret_cast<double*>(base), k, kk, c);
+    store_pairs<false, 3>(reinterpret_cast<double*>(base), k, kk, c);
   }
 }
 template <bool Audit>
@@ -124,9 +135,10 @@ template <bool Frictional, bool Audit>
   // Element offsets 3·slot into the Vec3 arrays; the lanes that do not use an array read its element 0.
   const vi i3 = reinterpret_cast<vi>(i * 3u);
   const vi j3 = reinterpret_cast<vi>(j * 3u) & ~bed32;
-  V3 pj = gather3(a.pos, j3);
-  if (any(bed32)) pj = select(is_bed, gather3(a.bed, reinterpret_cast<vi>((j - a.n) * 3u) & bed32), pj);
-  V3 d = gather3(a.pos, i3) - pj;
+  const Slots si = slots(i3), sj = slots(j3);
+  V3 pj = gather3(a.pos, sj);
+  if (any(bed32)) pj = select(is_bed, gather3(a.bed, slots(reinterpret_cast<vi>((j - a.n) * 3u) & bed32)), pj);
+  V3 d = gather3(a.pos, si) - pj;
   // min_image()
   d.x = d.x > 0.5 * lx ? d.x - lx : (d.x < -0.5 * lx ? d.x + lx : d.x);
   d.y = d.y > 0.5 * ly ? d.y - ly : (d.y < -0.5 * ly ? d.y + ly : d.y);
@@ -154,8 +166,8 @@ template <bool Frictional, bool Audit>
   const V3 nrm = (1.0 / r) * d;
   const vd delta = units::diameter - r;
   const vd m_eff = select(is_bed, m_bed, m_grain);
-  const V3 vi_ = gather3(a.vel, i3);
-  const V3 v = select(is_bed, vi_, vi_ - gather3(a.vel, j3));
+  const V3 vi_ = gather3(a.vel, si);
+  const V3 v = select(is_bed, vi_, vi_ - gather3(a.vel, sj));
   const vd vn = dot(v, nrm);
   const vd fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
   acc.max_overlap = open ? acc.max_overlap : (acc.max_overlap < delta ? delta : acc.max_overlap);  // std::max
@@ -170,8 +182,8 @@ template <bool Frictional, bool Audit>
   store_pairs1<Audit>(a.fn, k, kk, fn_out);
   if constexpr (Frictional) {
     const V3 vt = v - vn * nrm;
-    const V3 oi = gather3(a.omega, i3);
-    const V3 w = select(is_bed, radius * oi, radius * (oi + gather3(a.omega, j3)));
+    const V3 oi = gather3(a.omega, si);
+    const V3 w = select(is_bed, radius * oi, radius * (oi + gather3(a.omega, sj)));
     const V3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
     V3 xi = load_pairs3<Audit>(a.xi, k, kk);
     [[maybe_unused]] vd xi2_old, u_old;
@@ -212,7 +224,7 @@ template <bool Frictional, bool Audit>
       store_records(out + rec * k, rec12);  // PairForce<true, true>: f, fdn, tq, ftan
     } else {
       const vd c[6] = {fp.x, fp.y, fp.z, tq.x, tq.y, tq.z};
-      store_pairs<false>(out, k, kk, c);  // PairForce<true, false>: f, tq
+      store_pairs<false, rec>(out, k, kk, c);  // PairForce<true, false>: f, tq
     }
   } else {
     const V3 fp = select(open, zero3, fn * nrm);

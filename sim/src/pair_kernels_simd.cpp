@@ -31,7 +31,7 @@ using vi = std::int32_t __attribute__((vector_size(32)));
 inline vd vsqrt(vd x) { return reinterpret_cast<vd>(_mm512_sqrt_pd(reinterpret_cast<__m512d>(x))); }
 // x, y, z of the Vec3 at doubles base + slot3[l], l = 0 … 7: eight 32-byte loads (masked to x, y, z, so the
 // last grain's load stays inside its array) and six permutes; faster here than three vgatherdpd.
-inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
+inline void gather_xyz(const double* base, const std::int32_t* slot3, vd& x, vd& y, vd& z) {
   __m512d q[4];  // q[m] = (x, y, z, 0) of lanes 2m and 2m + 1
   for (int m = 0; m < 4; ++m) {
     const __m256d lo = _mm256_maskz_loadu_pd(0x7, base + slot3[2 * m]);
@@ -106,7 +106,8 @@ void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
   const double* out = reinterpret_cast<const double*>(g.out);
   for (std::size_t b0 = i0; b0 < i1; b0 += block) {
     const std::size_t b1 = std::min(i1, b0 + block);
-    alignas(64) double sums[block][16];  // per grain: the zmm and ymm parts
+    constexpr std::size_t width = wide ? 16 : 8;  // per grain: the zmm part (and the ymm part); 16 KiB stay in L1
+    alignas(64) double sums[block][width];
     __m512d a = _mm512_setzero_pd();
     __m256d h = _mm256_setzero_pd();
     std::size_t slot = 0;
@@ -157,7 +158,7 @@ using vu = std::uint32_t __attribute__((vector_size(16)));
 using vi = std::int32_t __attribute__((vector_size(16)));
 inline vd vsqrt(vd x) { return reinterpret_cast<vd>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x))); }
 // As in the AVX-512 region: four masked 32-byte loads and a 4 × 4 transpose.
-inline void gather_xyz(const double* base, vi slot3, vd& x, vd& y, vd& z) {
+inline void gather_xyz(const double* base, const std::int32_t* slot3, vd& x, vd& y, vd& z) {
   const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
   const __m256d q0 = _mm256_maskload_pd(base + slot3[0], xyz), q1 = _mm256_maskload_pd(base + slot3[1], xyz);
   const __m256d q2 = _mm256_maskload_pd(base + slot3[2], xyz), q3 = _mm256_maskload_pd(base + slot3[3], xyz);
@@ -181,29 +182,30 @@ inline void transpose4(const vd* c, __m256d (&row)[4]) {
   row[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
   row[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
-// Lane l of the C vectors c goes to the C doubles at base + at(l) (as in the AVX-512 region; C = 3, 6 or 12).
+// Lane l of the C vectors c goes to the C doubles at base + at(l) (as in the AVX-512 region; C = 3, 6 or 12):
+// 4 × 4 transposes of c[b … b + 3], the last one padded with zero vectors and stored masked (or, 2 left,
+// as 128-bit halves).
 template <int C, class At>
 inline void store_lanes(double* base, const vd (&c)[C], At at) {
   static_assert(C == 3 || C == 6 || C == 12);
   __m256d row[4];
-  if constexpr (C == 3) {
-    const vd xyz0[4] = {c[0], c[1], c[2], vd{}};
-    transpose4(xyz0, row);
-    const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
-    for (int l = 0; l < 4; ++l) _mm256_maskstore_pd(base + at(l), xyz, row[l]);
-  } else {
-    for (int b = 0; b + 4 <= C; b += 4) {
-      transpose4(c + b, row);
-      for (int l = 0; l < 4; ++l) _mm256_storeu_pd(base + at(l) + b, row[l]);
-    }
+  constexpr int full = C / 4 * 4;
+  for (int b = 0; b < full; b += 4) {
+    transpose4(c + b, row);
+    for (int l = 0; l < 4; ++l) _mm256_storeu_pd(base + at(l) + b, row[l]);
   }
-  if constexpr (C == 6) {
-    const __m256d c4 = reinterpret_cast<__m256d>(c[4]), c5 = reinterpret_cast<__m256d>(c[5]);
+  if constexpr (C - full == 3) {
+    const vd rest[4] = {c[full], c[full + 1], c[full + 2], vd{}};
+    transpose4(rest, row);
+    const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
+    for (int l = 0; l < 4; ++l) _mm256_maskstore_pd(base + at(l) + full, xyz, row[l]);
+  } else if constexpr (C - full == 2) {
+    const __m256d c4 = reinterpret_cast<__m256d>(c[full]), c5 = reinterpret_cast<__m256d>(c[full + 1]);
     const __m256d even = _mm256_unpacklo_pd(c4, c5), odd = _mm256_unpackhi_pd(c4, c5);  // lanes 0 | 2, 1 | 3
-    _mm_storeu_pd(base + at(0) + 4, _mm256_castpd256_pd128(even));
-    _mm_storeu_pd(base + at(1) + 4, _mm256_castpd256_pd128(odd));
-    _mm_storeu_pd(base + at(2) + 4, _mm256_extractf128_pd(even, 1));
-    _mm_storeu_pd(base + at(3) + 4, _mm256_extractf128_pd(odd, 1));
+    _mm_storeu_pd(base + at(0) + full, _mm256_castpd256_pd128(even));
+    _mm_storeu_pd(base + at(1) + full, _mm256_castpd256_pd128(odd));
+    _mm_storeu_pd(base + at(2) + full, _mm256_extractf128_pd(even, 1));
+    _mm_storeu_pd(base + at(3) + full, _mm256_extractf128_pd(odd, 1));
   }
 }
 #include "pair_kernel_simd.inc"
