@@ -166,7 +166,7 @@ class SimulationImpl final : public Simulation {
   double bed_force_z() const override {
     double f = 0;
     for (std::size_t k = 0; k < nl_.size(); ++k)
-      if (nl_.j[k] >= n_) f += out_[k].f.z;
+      if (nl_.j[k] >= n_) f += record(k).f.z;
     return f;
   }
   std::vector<Contact> contacts() const override {
@@ -180,8 +180,8 @@ class SimulationImpl final : public Simulation {
       c.j = nl_.j[k];
       c.overlap = units::diameter - r;
       c.normal = (1.0 / r) * d;
-      c.fn = fn_[k];
-      c.ft = out_[k].f - fn_[k] * c.normal;
+      c.fn = fn_of(k);
+      c.ft = record(k).f - c.fn * c.normal;
       if constexpr (Frictional) c.xi = s_.history.xi[k];
       // Report in grain numbers, (i < j), whatever the storage order.
       c.i = s_.grain_of(c.i);
@@ -212,14 +212,20 @@ class SimulationImpl final : public Simulation {
     const auto fp = out_;
     const auto fn = fn_;
     const auto old_keys = nl_.keys;
+    const auto old_record_of = record_of_;
     rebuild(false);
-    // Carry the per-pair forces over too, so that contacts() still reports the last evaluation.
+    if constexpr (!Audit) build_active();  // records by position in the new active list
+    // Carry the per-pair forces over too, so that contacts() still reports the last evaluation. Every touching pair
+    // has a record before and after (without the audit: it is in both active lists).
     std::size_t a = 0;
     for (std::size_t b = 0; b < nl_.size(); ++b) {
       while (a < old_keys.size() && old_keys[a] < nl_.keys[b]) ++a;
       if (a < old_keys.size() && old_keys[a] == nl_.keys[b]) {
-        out_[b] = fp[a];
-        fn_[b] = fn[a];
+        const std::size_t from = Audit ? a : old_record_of[a], to = Audit ? b : record_of_[b];
+        if (from < fn.size() && to < fn_.size()) {
+          out_[to] = fp[from];
+          fn_[to] = fn[from];
+        }
       }
     }
   }
@@ -236,6 +242,13 @@ class SimulationImpl final : public Simulation {
     const Vec3 pj = a < n_ ? s_.pos[a] : s_.bed[a - n_];
     const Vec3 d = min_image(s_.pos[i] - pj, s_.box);
     return {d, norm2(d)};
+  }
+  // The result record and f_n of pair k: indexed by pair with the audit, by active-list position without it (the
+  // zero record, f_n = 0, for a pair outside the list).
+  const pairs::PairForce<Frictional, Audit>& record(std::size_t k) const { return out_[Audit ? k : record_of_[k]]; }
+  double fn_of(std::size_t k) const {
+    const std::size_t r = Audit ? k : record_of_[k];
+    return r < fn_.size() ? fn_[r] : 0.0;
   }
   double overlap_of(std::size_t k) const {
     const double r2 = separation(k).second;
@@ -258,13 +271,14 @@ class SimulationImpl final : public Simulation {
 
   void resize_pairs() {
     const std::size_t m = nl_.size();
-    out_.assign(m + 1, {});  // the last record stays zero (pairs::gather_list)
+    // The last record stays zero (pairs::gather_list). Without the audit, records by active position (build_active).
+    if constexpr (Audit) out_.assign(m + 1, {});
     // The SIMD gather pays where rows are long (dense piles); with few pairs per grain (a falling gas) it costs
     // more than the scalar one (same results). Without the audit: decided on the active list (build_active).
     use_gather_ = Audit && gather_ && m >= 2 * n_;
     if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_);
     active_stale_ = true;
-    fn_.assign(m, 0.0);
+    if constexpr (Audit) fn_.assign(m, 0.0);
     if constexpr (Audit) {
       fdn_grain_.assign(n_, Vec3{});
       if constexpr (Frictional) ftan_grain_.assign(n_, Vec3{});
@@ -354,8 +368,9 @@ class SimulationImpl final : public Simulation {
 
   // The active list (no-audit variant only): the pairs of the neighbour list closer than d + active_skin when it
   // is built. Until some grain has moved more than active_skin/2 since then, no other pair can touch, so the pair
-  // loop can skip them: what it would compute for them is what this leaves, a zero record, f_n = 0 and Δs_t = 0
-  // (an open contact). So the trajectory does not depend on when the list is built (a resumed run may build it at
+  // loop can skip them: what it would compute for them is what they get here, the zero record (f = 0, torque 0,
+  // f_n = 0) and Δs_t = 0 (an open contact). Records are by position in the list, so the pair loop stores them
+  // contiguously and the gather reads only these. So the trajectory does not depend on when the list is built (a resumed run may build it at
   // other steps): it is bitwise the audited run's (tests/sim/test_simd.cpp, AuditOff). Positions, not time: the
   // same whatever the thread count. Rebuilt in step 3 and whenever the neighbour list changed.
   void build_active() {
@@ -367,22 +382,27 @@ class SimulationImpl final : public Simulation {
     active_.clear();
     active_i_.clear();
     active_j_.clear();
-    active_mask_.assign(m, 0);
+    record_of_.resize(m);
     for (std::size_t k = 0; k < m; ++k) {
       if (separation(k).second < c2) {
+        record_of_[k] = static_cast<std::uint32_t>(active_.size());
         active_.push_back(static_cast<std::uint32_t>(k));
         active_i_.push_back(nl_.i_of[k]);
         active_j_.push_back(nl_.j[k]);
-        active_mask_[k] = 1;
       } else {
-        out_[k] = {};
-        fn_[k] = 0;
+        record_of_[k] = kNoRecord;
         if constexpr (Frictional) s_.history.xi[k] = Vec3{};
       }
     }
+    // Records by position; the last one (for pairs outside the list) stays zero.
+    const auto na = static_cast<std::uint32_t>(active_.size());
+    for (std::size_t k = 0; k < m; ++k)
+      if (record_of_[k] == kNoRecord) record_of_[k] = na;
+    out_.assign(na + 1, {});
+    fn_.assign(na, 0.0);
     pos_at_active_ = s_.pos;
     use_gather_ = gather_ && active_.size() >= 2 * n_;
-    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, active_mask_.data());
+    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, record_of_.data(), na);
     active_stale_ = false;
     ++timing_.active_builds;
   }
@@ -439,7 +459,8 @@ class SimulationImpl final : public Simulation {
       s_.dissipated.coulomb += total.d_coulomb;
     }
     // Deterministic gather (pairs::scalar_gather).
-    const pairs::GatherArgs<Frictional, Audit> g{out_.data(),          nl_.row_start.data(), nl_.rev_start.data(),
+    const pairs::GatherArgs<Frictional, Audit> g{out_.data(),          Audit ? nullptr : record_of_.data(),
+                                                 nl_.row_start.data(), nl_.rev_start.data(),
                                                  nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
                                                  gather_start_.data(), force_.data(),        fdn_grain_.data(),
                                                  torque_.data(),       ftan_grain_.data()};
@@ -510,14 +531,17 @@ class SimulationImpl final : public Simulation {
   pairs::GatherKernel<Frictional, Audit> gather_ = nullptr;
   bool use_gather_ = false;  // gather_ for the current neighbour list
   NeighborList nl_;
-  // The active list (build_active; no-audit variant): pairs k, their i and j, which k are in it, reference positions.
+  // The active list (build_active; no-audit variant): pairs k, their i and j, the record of each pair, reference
+  // positions.
   std::vector<std::uint32_t> active_, active_i_, active_j_;
-  std::vector<std::uint8_t> active_mask_;
+  std::vector<std::uint32_t> record_of_;  // pair k → its position in the list (its record), or the zero record
+  static constexpr std::uint32_t kNoRecord = 0xffffffffu;
   std::vector<Vec3> pos_at_active_;
   double active_skin_ = 0.01;
   bool active_stale_ = true;
   std::vector<Vec3> force_, torque_;
-  std::vector<pairs::PairForce<Frictional, Audit>> out_;  // per pair: forces and torque (gathered per grain)
+  // Per pair (with the audit) or per active-list position: forces and torque (gathered per grain), and f_n.
+  std::vector<pairs::PairForce<Frictional, Audit>> out_;
   std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list)
   // Dissipative parts for the energy audit, gathered per grain (empty without the audit).
   std::vector<Vec3> fdn_grain_, ftan_grain_;

@@ -75,17 +75,12 @@ inline void store3(Vec3* at, const V3& v) {
   std::memcpy(d + 2 * kW, &c2, sizeof c2);
 }
 
-// The per-pair arrays of the kW lanes of positions k … k + kW − 1 (PairArgs): with the audit the pairs k … k + kW − 1
-// (contiguous loads and stores), without it the pairs kk[l] = idx[k + l] of the active list (per-lane ones).
+// Records (and f_n) are by position, so the kW lanes of positions k … k + kW − 1 store them contiguously. Δs_t is
+// by pair (PairArgs): with the audit the pairs k … k + kW − 1 (contiguous loads and stores), without it the pairs
+// kk[l] = idx[k + l] of the active list (per-lane ones).
 template <int C>
 inline void store_records(double* out, const vd (&c)[C]) {
   store_lanes(out, c, [](int l) { return std::size_t{C} * static_cast<std::size_t>(l); });
-}
-// Records of `stride` doubles, the first C of them written.
-template <bool Audit, std::size_t Stride, int C>
-inline void store_pairs(double* base, std::size_t k, vu kk, const vd (&c)[C]) {
-  if constexpr (Audit) store_lanes(base + Stride * k, c, [](int l) { return Stride * static_cast<std::size_t>(l); });
-  else store_lanes(base, c, [kk](int l) { return Stride * kk[l]; });
 }
 template <bool Audit>
 inline V3 load_pairs3(const Vec3* base, std::size_t k, vu kk) {
@@ -98,13 +93,8 @@ inline void store_pairs3(Vec3* base, std::size_t k, vu kk, const V3& v) {
     store3(base + k, v);
   } else {
     const vd c[3] = {v.x, v.y, v.z};
-    store_pairs<false, 3>(reinterpret_cast<double*>(base), k, kk, c);
+    store_lanes(reinterpret_cast<double*>(base), c, [kk](int l) { return std::size_t{3} * kk[l]; });
   }
-}
-template <bool Audit>
-inline void store_pairs1(double* base, std::size_t k, vu kk, vd v) {
-  if constexpr (Audit) std::memcpy(base + k, &v, sizeof v);
-  else for (int l = 0; l < kW; ++l) base[kk[l]] = v[l];
 }
 
 // Energy accumulators of kW lanes (see PairSums).
@@ -153,12 +143,8 @@ template <bool Frictional, bool Audit>
       }
       store_pairs3<Audit>(a.xi, k, kk, zero3);
     }
-    if constexpr (Audit) {
-      std::memset(static_cast<void*>(a.out + k), 0, kW * sizeof(a.out[0]));
-    } else {
-      for (int l = 0; l < kW; ++l) a.out[kk[l]] = {};
-    }
-    store_pairs1<Audit>(a.fn, k, kk, zero);
+    std::memset(static_cast<void*>(a.out + k), 0, kW * sizeof(a.out[0]));
+    std::memset(a.fn + k, 0, kW * sizeof(double));
     return;
   }
   acc.contacts -= ~open;
@@ -179,7 +165,7 @@ template <bool Frictional, bool Audit>
     acc.elastic = open ? acc.elastic : acc.elastic + 0.5 * p.kn * delta * delta;
   }
   const vd fn_out = open ? zero : fn;
-  store_pairs1<Audit>(a.fn, k, kk, fn_out);
+  std::memcpy(a.fn + k, &fn_out, sizeof fn_out);
   if constexpr (Frictional) {
     const V3 vt = v - vn * nrm;
     const V3 oi = gather3(a.omega, si);
@@ -223,8 +209,8 @@ template <bool Frictional, bool Audit>
       const vd rec12[12] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z, tq.x, tq.y, tq.z, ftan.x, ftan.y, ftan.z};
       store_records(out + rec * k, rec12);  // PairForce<true, true>: f, fdn, tq, ftan
     } else {
-      const vd c[6] = {fp.x, fp.y, fp.z, tq.x, tq.y, tq.z};
-      store_pairs<false, rec>(out, k, kk, c);  // PairForce<true, false>: f, tq
+      const vd rec6[6] = {fp.x, fp.y, fp.z, tq.x, tq.y, tq.z};
+      store_records(out + rec * k, rec6);  // PairForce<true, false>: f, tq
     }
   } else {
     const V3 fp = select(open, zero3, fn * nrm);
@@ -232,7 +218,7 @@ template <bool Frictional, bool Audit>
       const vd rec6[6] = {fp.x, fp.y, fp.z, fdn.x, fdn.y, fdn.z};
       store_records(out + rec * k, rec6);  // PairForce<false, true>: f, fdn
     } else {
-      store_pairs3<false>(reinterpret_cast<Vec3*>(out), k, kk, fp);  // PairForce<false, false>: f
+      store3(reinterpret_cast<Vec3*>(a.out + k), fp);  // PairForce<false, false>: f, kW contiguous Vec3
     }
   }
 }

@@ -69,9 +69,10 @@ struct PairForce<true, false> {
   Vec3 f, tq;
 };
 
-// Everything the pair loop reads and writes, as raw arrays indexed by grain slot or by pair k. The loop runs over
-// positions p: with the energy audit p is the pair k itself (every pair of the neighbour list, in order); without
-// it, p runs over the active list (pairs that can touch before its next build, integrator.cpp) and k = idx[p].
+// Everything the pair loop reads and writes, as raw arrays indexed by grain slot, by position p or by pair k. The
+// loop runs over positions p: with the energy audit p is the pair k itself (every pair of the neighbour list, in
+// order); without it, p runs over the active list (pairs that can touch before its next build, integrator.cpp)
+// and k = idx[p]. Results go to records by position; Δs_t, part of the State, is indexed by pair.
 template <bool Frictional, bool Audit>
 struct PairArgs {
   const std::uint32_t* ii;  // owner i of position p
@@ -86,8 +87,8 @@ struct PairArgs {
   ContactParams p;
   double dt;
   bool update;  // increment Δs_t and integrate dissipation (false for the setup evaluation)
-  PairForce<Frictional, Audit>* out;  // by pair k
-  double* fn;  // signed normal force (Eq. 2), by pair k
+  PairForce<Frictional, Audit>* out;  // by position p
+  double* fn;  // signed normal force (Eq. 2), by position p
   Vec3* xi;    // Δs_t (frictional only), by pair k
 };
 
@@ -111,8 +112,8 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
     const Vec3 d = min_image(a.pos[i] - pj, a.box);
     const double r2 = norm2(d);
     if (r2 >= 1.0) {
-      a.out[k] = {};
-      a.fn[k] = 0;
+      a.out[q] = {};
+      a.fn[q] = 0;
       if constexpr (Frictional) {
         // Δs_t is dropped when the contact opens: the spring energy it stored at the last step is lost.
         if constexpr (Audit) {
@@ -141,7 +142,7 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
     ps.max_overlap = std::max(ps.max_overlap, delta);
     if constexpr (Audit) {
       const double fdamp = -f * m_eff * p.gamma_n * vn;  // dashpot part of Eq. 2
-      a.out[k].fdn = fdamp * nrm;
+      a.out[q].fdn = fdamp * nrm;
       ps.d_normal[l] -= fdamp * vn * ddt;
       if constexpr (L == LawKind::hertz) {
         ps.elastic[l] += 0.4 * p.kn * delta * delta * f;  // (2/5) k_n δ^{5/2}
@@ -149,7 +150,7 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
         ps.elastic[l] += 0.5 * p.kn * delta * delta;
       }
     }
-    a.fn[k] = fn;
+    a.fn[q] = fn;
     if constexpr (Frictional) {
       const Vec3 vt = v - vn * nrm;
       const Vec3 w = is_bed ? radius * a.omega[i] : radius * (a.omega[i] + a.omega[j]);
@@ -171,12 +172,12 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
         const double ft2 = norm2(ft), cap = p.mu * std::fabs(fn);
         if (ft2 >= cap * cap * (1 - 1e-12)) ps.d_coulomb[l] += lost;
         else ps.d_tangential[l] += lost;
-        a.out[k].ftan = ft;
+        a.out[q].ftan = ft;
       }
-      a.out[k].f = fn * nrm + ft;
-      a.out[k].tq = -radius * cross(nrm, ft);  // same for i and j (equal radii)
+      a.out[q].f = fn * nrm + ft;
+      a.out[q].tq = -radius * cross(nrm, ft);  // same for i and j (equal radii)
     } else {
-      a.out[k].f = fn * nrm;
+      a.out[q].f = fn * nrm;
     }
   }
 }
@@ -187,7 +188,8 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
 // is its own sequence of adds, so leaving out fdn and ftan (no audit) does not change f or the torque.
 template <bool Frictional, bool Audit>
 struct GatherArgs {
-  const PairForce<Frictional, Audit>* out;  // m + 1 records, the last one zero (see gather_list)
+  const PairForce<Frictional, Audit>* out;  // records, the last one zero (see gather_list)
+  const std::uint32_t* record_of;  // record of pair k (the last one when it has none); nullptr: k
   const std::uint32_t* row_start;    // NeighborList
   const std::uint32_t* rev_start;
   const std::uint32_t* rev_pair;
@@ -203,11 +205,13 @@ struct GatherArgs {
 // The order of scalar_gather as one flat list, for the SIMD gather (one loop without data-dependent branches): for
 // each grain its own row, then its transposed list; entry = pair k | kRev (subtracted) | kLast (the grain's last
 // entry). A grain without pairs gets one entry for the zero record m. Rebuilt with the neighbour list. With
-// `keep`, only the pairs k with keep[k] ≠ 0 (the active list): the others' records are zero, and leaving a zero out
-// of a sum changes no bit of it (the running sum starts at +0 and so is never −0, and x + (±0) = x for x ≠ −0).
+// `record_of` (the active list), entries name records, and pairs without one (record_of[k] = zero, the zero record)
+// are left out: leaving a zero out of a sum changes no bit of it (the running sum starts at +0 and so is never −0,
+// and x + (±0) = x for x ≠ −0).
 constexpr std::uint32_t kRev = 1u << 30, kLast = 1u << 31, kPairOf = kRev - 1;
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
-                 std::vector<std::uint32_t>& list_start, const std::uint8_t* keep = nullptr);
+                 std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of = nullptr,
+                 std::uint32_t zero = 0);
 // The transposed list reads the records in random order: prefetch that many entries ahead.
 constexpr std::size_t kGatherPrefetch = 16;
 
@@ -216,17 +220,21 @@ template <bool Frictional, bool Audit>
 void scalar_gather(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::size_t i1) {
   for (std::size_t i = i0; i < i1; ++i) {
     Vec3 fsum{}, tsum{}, dsum{}, tansum{};
+    auto record = [&g](std::uint32_t k) -> const PairForce<Frictional, Audit>& {
+      return g.out[g.record_of ? g.record_of[k] : k];
+    };
     for (std::uint32_t k = g.row_start[i]; k < g.row_start[i + 1]; ++k) {
-      fsum += g.out[k].f;
-      if constexpr (Audit) dsum += g.out[k].fdn;
+      const auto& o = record(k);
+      fsum += o.f;
+      if constexpr (Audit) dsum += o.fdn;
       if constexpr (Frictional) {
-        tsum += g.out[k].tq;
-        if constexpr (Audit) tansum += g.out[k].ftan;
+        tsum += o.tq;
+        if constexpr (Audit) tansum += o.ftan;
       }
     }
     for (std::uint32_t q = g.rev_start[i]; q < g.rev_start[i + 1]; ++q) {
-      if (q + kGatherPrefetch < g.nrev) __builtin_prefetch(&g.out[g.rev_pair[q + kGatherPrefetch]]);
-      const auto& o = g.out[g.rev_pair[q]];
+      if (q + kGatherPrefetch < g.nrev) __builtin_prefetch(&record(g.rev_pair[q + kGatherPrefetch]));
+      const auto& o = record(g.rev_pair[q]);
       fsum -= o.f;
       if constexpr (Audit) dsum -= o.fdn;
       if constexpr (Frictional) {

@@ -231,18 +231,22 @@ template HookeKernel<false, false> hooke_kernel<false, false>(SimdPath);
 template HookeKernel<true, false> hooke_kernel<true, false>(SimdPath);
 
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
-                 std::vector<std::uint32_t>& list_start, const std::uint8_t* keep) {
+                 std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of, std::uint32_t zero) {
   if (nl.size() >= kRev) throw std::length_error("gather_list: more than 2^30 pairs");
   const auto m = static_cast<std::uint32_t>(nl.size());
   list.clear();
   list_start.resize(n + 1);
   for (std::size_t i = 0; i < n; ++i) {
     list_start[i] = static_cast<std::uint32_t>(list.size());
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
-      if (!keep || keep[k]) list.push_back(k);
-    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q)
-      if (!keep || keep[nl.rev_pair[q]]) list.push_back(nl.rev_pair[q] | kRev);
-    if (list.size() == list_start[i]) list.push_back(m);  // the zero record
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+      const std::uint32_t r = record_of ? record_of[k] : k;
+      if (!record_of || r != zero) list.push_back(r);
+    }
+    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q) {
+      const std::uint32_t k = nl.rev_pair[q], r = record_of ? record_of[k] : k;
+      if (!record_of || r != zero) list.push_back(r | kRev);
+    }
+    if (list.size() == list_start[i]) list.push_back(record_of ? zero : m);  // the zero record
     list.back() |= kLast;
   }
   list_start[n] = static_cast<std::uint32_t>(list.size());
