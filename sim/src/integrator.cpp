@@ -276,7 +276,7 @@ class SimulationImpl final : public Simulation {
     // The SIMD gather pays where rows are long (dense piles); with few pairs per grain (a falling gas) it costs
     // more than the scalar one (same results). Without the audit: decided on the active list (build_active).
     use_gather_ = Audit && gather_ && m >= 2 * n_;
-    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_);
+    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, nullptr, 0, par_);
     active_stale_ = true;
     if constexpr (Audit) fn_.assign(m, 0.0);
     if constexpr (Audit) {
@@ -379,30 +379,49 @@ class SimulationImpl final : public Simulation {
     if (m > 0x7fffffffu / 3) throw std::length_error("neighbour list too long for the active list (> 7e8 pairs)");
     // A 1e-9 d margin over the displacement bound, for the rounding of both distance tests.
     const double c = 1.0 + active_skin_ + 1e-9, c2 = c * c;
-    active_.clear();
-    active_i_.clear();
-    active_j_.clear();
+    // Two passes over fixed chunks of the list (which pairs are in, then where they go), so the list is the same
+    // whatever the thread count.
+    constexpr std::size_t chunk = 4096;
+    const std::size_t nchunks = (m + chunk - 1) / chunk;
     record_of_.resize(m);
-    for (std::size_t k = 0; k < m; ++k) {
-      if (separation(k).second < c2) {
-        record_of_[k] = static_cast<std::uint32_t>(active_.size());
-        active_.push_back(static_cast<std::uint32_t>(k));
-        active_i_.push_back(nl_.i_of[k]);
-        active_j_.push_back(nl_.j[k]);
-      } else {
-        record_of_[k] = kNoRecord;
-        if constexpr (Frictional) s_.history.xi[k] = Vec3{};
+    active_start_.assign(nchunks + 1, 0);
+#pragma omp parallel for schedule(static) if (par_)
+    for (std::size_t b = 0; b < nchunks; ++b) {
+      std::uint32_t count = 0;
+      for (std::size_t k = b * chunk; k < std::min(m, (b + 1) * chunk); ++k) {
+        const bool in = separation(k).second < c2;
+        record_of_[k] = in ? 0 : kNoRecord;
+        count += in;
+      }
+      active_start_[b + 1] = count;
+    }
+    for (std::size_t b = 0; b < nchunks; ++b) active_start_[b + 1] += active_start_[b];
+    const std::uint32_t na = active_start_[nchunks];
+    active_.resize(na);
+    active_i_.resize(na);
+    active_j_.resize(na);
+#pragma omp parallel for schedule(static) if (par_)
+    for (std::size_t b = 0; b < nchunks; ++b) {
+      std::uint32_t p = active_start_[b];
+      for (std::size_t k = b * chunk; k < std::min(m, (b + 1) * chunk); ++k) {
+        if (record_of_[k] == kNoRecord) {
+          record_of_[k] = na;  // the zero record
+          if constexpr (Frictional) s_.history.xi[k] = Vec3{};
+        } else {
+          record_of_[k] = p;
+          active_[p] = static_cast<std::uint32_t>(k);
+          active_i_[p] = nl_.i_of[k];
+          active_j_[p] = nl_.j[k];
+          ++p;
+        }
       }
     }
     // Records by position; the last one (for pairs outside the list) stays zero.
-    const auto na = static_cast<std::uint32_t>(active_.size());
-    for (std::size_t k = 0; k < m; ++k)
-      if (record_of_[k] == kNoRecord) record_of_[k] = na;
     out_.assign(na + 1, {});
     fn_.assign(na, 0.0);
     pos_at_active_ = s_.pos;
     use_gather_ = gather_ && active_.size() >= 2 * n_;
-    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, record_of_.data(), na);
+    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, record_of_.data(), na, par_);
     active_stale_ = false;
     ++timing_.active_builds;
   }
@@ -535,6 +554,7 @@ class SimulationImpl final : public Simulation {
   // positions.
   std::vector<std::uint32_t> active_, active_i_, active_j_;
   std::vector<std::uint32_t> record_of_;  // pair k → its position in the list (its record), or the zero record
+  std::vector<std::uint32_t> active_start_;  // build_active: first position of each chunk
   static constexpr std::uint32_t kNoRecord = 0xffffffffu;
   std::vector<Vec3> pos_at_active_;
   double active_skin_ = 0.01;

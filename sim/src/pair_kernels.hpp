@@ -211,7 +211,7 @@ struct GatherArgs {
 constexpr std::uint32_t kRev = 1u << 30, kLast = 1u << 31, kPairOf = kRev - 1;
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
                  std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of = nullptr,
-                 std::uint32_t zero = 0);
+                 std::uint32_t zero = 0, bool parallel = false);
 // The transposed list reads the records in random order: prefetch that many entries ahead.
 constexpr std::size_t kGatherPrefetch = 16;
 

@@ -231,25 +231,35 @@ template HookeKernel<false, false> hooke_kernel<false, false>(SimdPath);
 template HookeKernel<true, false> hooke_kernel<true, false>(SimdPath);
 
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
-                 std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of, std::uint32_t zero) {
+                 std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of, std::uint32_t zero,
+                 bool parallel) {
   if (nl.size() >= kRev) throw std::length_error("gather_list: more than 2^30 pairs");
   const auto m = static_cast<std::uint32_t>(nl.size());
-  list.clear();
+  auto record = [&](std::uint32_t k) { return record_of ? record_of[k] : k; };
+  auto listed = [&](std::uint32_t k) { return !record_of || record_of[k] != zero; };
+  // Entries per grain (at least one: the zero record), their offsets, then the entries: the same list whatever the
+  // thread count.
   list_start.resize(n + 1);
+  list_start[0] = 0;
+#pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t i = 0; i < n; ++i) {
-    list_start[i] = static_cast<std::uint32_t>(list.size());
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      const std::uint32_t r = record_of ? record_of[k] : k;
-      if (!record_of || r != zero) list.push_back(r);
-    }
-    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q) {
-      const std::uint32_t k = nl.rev_pair[q], r = record_of ? record_of[k] : k;
-      if (!record_of || r != zero) list.push_back(r | kRev);
-    }
-    if (list.size() == list_start[i]) list.push_back(record_of ? zero : m);  // the zero record
-    list.back() |= kLast;
+    std::uint32_t c = 0;
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) c += listed(k);
+    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q) c += listed(nl.rev_pair[q]);
+    list_start[i + 1] = std::max(c, 1u);
   }
-  list_start[n] = static_cast<std::uint32_t>(list.size());
+  for (std::size_t i = 0; i < n; ++i) list_start[i + 1] += list_start[i];
+  list.resize(list_start[n]);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t e = list_start[i];
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
+      if (listed(k)) list[e++] = record(k);
+    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q)
+      if (listed(nl.rev_pair[q])) list[e++] = record(nl.rev_pair[q]) | kRev;
+    if (e == list_start[i]) list[e++] = record_of ? zero : m;  // the zero record
+    list[e - 1] |= kLast;
+  }
 }
 
 template <bool Frictional, bool Audit>
