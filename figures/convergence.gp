@@ -1,4 +1,4 @@
-# Convergence during settling of the first run of each point of one series (tables.sh picks mu_e0.88 when
+# Convergence during settling of the lowest-seed run of each point of one series (tables.sh picks mu_e0.88 when
 # present), so a user sees when a run has stopped changing. Three panels against time:
 #   z: bulk z of every stored frame (points + lines, `measure --series`, convergence_bulk.dat) and
 #      z_global = 2 x (touching pairs) / N (thin lines, /observables, convergence.dat), same colour per point;

@@ -18,9 +18,9 @@
 #   S.phii_fit.dat   A A_err B B_err C C_err chi2_dof                                 Fig. 9
 #   paper_figN.dat   x y yerr "label" of the paper's numbers for figure N
 #   runs.dat         per run: series x seed sha wall_s threads steps stop_reason
-#   S.conv.dat       per point: blocks of (time, z_global = 2 contacts / N, KE) of its first seed's run
+#   S.conv.dat       per point: blocks of (time, z_global = 2 contacts / N, KE) of its lowest seed's run
 #                    (runs/<sha>/observables.dat)
-#   S.conv_bulk.dat  per point whose first run stores more than 2 frames: blocks of (time, z_bulk, phi_bulk,
+#   S.conv_bulk.dat  per point whose lowest-seed run stores more than 2 frames: blocks of (time, z_bulk, phi_bulk,
 #                    n_bulk, step, block) from runs/<sha>/series.json (`measure --series`), measurable frames
 #                    only; `block` is the index of the point's block in S.conv.dat (same colour in the figure)
 #   convergence.dat, convergence_bulk.dat   copies of S.conv.dat, S.conv_bulk.dat of the convergence series
@@ -110,9 +110,9 @@ for S in $series_list; do
           .chi2_dof] | map(if . == null then "nan" else tostring end) | join(" ")' "$f" >>"$DATA/$S.rdf_fit.dat"
       { head -n1 "$DATA/$S.rdf_fit.dat"; tail -n1 "$DATA/$S.rdf_fit.dat"; } >"$DATA/$S.rdf_fit_$x.dat"
     fi
-    # per run rows, and the convergence of the first seed's run
+    # per run rows (in seed order), and the convergence of the lowest seed's run
     first=1
-    for s in ${shas//,/ }; do
+    for s in $(for s in ${shas//,/ }; do echo "$(scene_val "$s" seed) $s"; done | sort -n -k1,1 | cut -d' ' -f2); do
       j=$(runjson "$s")
       [ -s "$j" ] || continue
       jq -r --arg S "$S" --arg x "$x" --arg sha "$s" \
@@ -184,7 +184,7 @@ declare -A TITLE=(
   [7]="z against k_n: (a) frictionless with the Eq. 7 fit and z = 6; (b) [mu, eps] = [0.5, 0.88], [0.5, 0.50], [0.5, 0.26], [10, 0.26] with Eq. 7 fits."
   [8]="P(zeta), zeta = F_t/(mu F_n), normalised by its maximum, for several mu."
   [9]="phi_f and z against phi_i for k_n = 2e5 mg/d, eps = 0.88, mu = 0.5, with the Eq. 9 fit and the paper's curve."
-  [convergence]="Settling of each point's first run against time: bulk z and bulk phi of every stored frame (measure --series; points, runs with run.frame_every > 0 only), z_global = 2 x (touching pairs) / N and mean KE per grain (lines, from /observables)."
+  [convergence]="Settling of each point's lowest-seed run against time: bulk z and bulk phi of every stored frame (measure --series; points, runs with run.frame_every > 0 only), z_global = 2 x (touching pairs) / N and mean KE per grain (lines, from /observables)."
 )
 for fig in 2 3 4 5 6 7 8 9 convergence; do
   case $fig in
