@@ -369,10 +369,11 @@ class SimulationImpl final : public Simulation {
   // The active list (no-audit variant only): the pairs of the neighbour list closer than d + active_skin when it
   // is built. Until some grain has moved more than active_skin/2 since then, no other pair can touch, so the pair
   // loop can skip them: what it would compute for them is what they get here, the zero record (f = 0, torque 0,
-  // f_n = 0) and Δs_t = 0 (an open contact). Records are by position in the list, so the pair loop stores them
-  // contiguously and the gather reads only these. So the trajectory does not depend on when the list is built (a resumed run may build it at
-  // other steps): it is bitwise the audited run's (tests/sim/test_simd.cpp, AuditOff). Positions, not time: the
-  // same whatever the thread count. Rebuilt in step 3 and whenever the neighbour list changed.
+  // f_n = 0) and Δs_t = 0 (an open contact). So the trajectory does not depend on when the list is built (a resumed
+  // run may build it at other steps): it is bitwise the audited run's (tests/sim/test_simd.cpp, AuditOff). Records
+  // are by position in the list, so the pair loop stores them contiguously and the gather reads only these. Built
+  // from positions only: the same whatever the thread count. Rebuilt in step 3 and whenever the neighbour list
+  // changed.
   void build_active() {
     const std::size_t m = nl_.size();
     // kk·3 (Δs_t offsets in doubles) must fit the SIMD kernels' 32-bit lanes.
