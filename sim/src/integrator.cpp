@@ -385,7 +385,7 @@ class SimulationImpl final : public Simulation {
     constexpr std::size_t chunk = 4096;
     const std::size_t nchunks = (m + chunk - 1) / chunk;
     record_of_.resize(m);
-    active_start_.assign(nchunks + 1, 0);
+    std::vector<std::uint32_t> start(nchunks + 1, 0);  // first position of each chunk
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nchunks; ++b) {
       std::uint32_t count = 0;
@@ -394,16 +394,16 @@ class SimulationImpl final : public Simulation {
         record_of_[k] = in ? 0 : kNoRecord;
         count += in;
       }
-      active_start_[b + 1] = count;
+      start[b + 1] = count;
     }
-    for (std::size_t b = 0; b < nchunks; ++b) active_start_[b + 1] += active_start_[b];
-    const std::uint32_t na = active_start_[nchunks];
+    for (std::size_t b = 0; b < nchunks; ++b) start[b + 1] += start[b];
+    const std::uint32_t na = start[nchunks];
     active_.resize(na);
     active_i_.resize(na);
     active_j_.resize(na);
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nchunks; ++b) {
-      std::uint32_t p = active_start_[b];
+      std::uint32_t p = start[b];
       for (std::size_t k = b * chunk; k < std::min(m, (b + 1) * chunk); ++k) {
         if (record_of_[k] == kNoRecord) {
           record_of_[k] = na;  // the zero record
@@ -555,7 +555,6 @@ class SimulationImpl final : public Simulation {
   // positions.
   std::vector<std::uint32_t> active_, active_i_, active_j_;
   std::vector<std::uint32_t> record_of_;  // pair k → its position in the list (its record), or the zero record
-  std::vector<std::uint32_t> active_start_;  // build_active: first position of each chunk
   static constexpr std::uint32_t kNoRecord = 0xffffffffu;
   std::vector<Vec3> pos_at_active_;
   double active_skin_ = 0.01;
