@@ -223,6 +223,30 @@ template <bool Frictional, bool Audit>
   }
 }
 
+// Software prefetch of positions k … k + kLanes − 1, kPairPrefetch positions ahead of the kernel. The partners'
+// positions, velocities and spins and (without the audit) Δs_t by pair are read at scattered addresses, and the
+// records and f_n are written to lines the cache does not hold; once the arrays outgrow the last-level cache
+// (N = 200000: 565000 active pairs, 27 MB of records) each of these waits for memory, and the hardware
+// prefetcher follows none of them far enough ahead (bench: dense200k 1.22e7 → 1.8e7 particle-steps/s, dense20k
+// +5%). Prefetches change no result.
+constexpr std::size_t kPairPrefetch = 32;
+template <bool Frictional, bool Audit>
+[[gnu::always_inline]] inline void prefetch_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k) {
+  constexpr std::size_t bytes = kLanes * sizeof(a.out[0]);
+  const char* o = reinterpret_cast<const char*>(a.out + k);
+  for (std::size_t c = 0; c < bytes; c += 64) __builtin_prefetch(o + c, 1);
+  __builtin_prefetch(a.fn + k, 1);
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const std::uint32_t j = a.jj[k + l];
+    if (j < a.n) {
+      __builtin_prefetch(a.pos + j);
+      __builtin_prefetch(a.vel + j);
+      if constexpr (Frictional) __builtin_prefetch(a.omega + j);
+    }
+    if constexpr (Frictional && !Audit) __builtin_prefetch(a.xi + a.idx[k + l], 1);
+  }
+}
+
 template <bool Frictional, bool Audit>
 std::size_t hooke_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::size_t k1, PairSums& ps) {
   constexpr std::size_t groups = kLanes / kW;  // sub-groups h of kW pairs per kLanes pairs
@@ -238,8 +262,10 @@ std::size_t hooke_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, st
     acc[h].contacts = vl{};
   }
   const std::size_t kend = k0 + (k1 - k0) / kLanes * kLanes;
-  for (std::size_t k = k0; k < kend; k += kLanes)
+  for (std::size_t k = k0; k < kend; k += kLanes) {
+    if (k + kPairPrefetch + kLanes <= kend) prefetch_pairs(a, k + kPairPrefetch);
     for (std::size_t h = 0; h < groups; ++h) hooke_group<Frictional, Audit>(a, k + h * kW, acc[h]);
+  }
   for (std::size_t h = 0; h < groups; ++h) {
     if constexpr (Audit) {
       std::memcpy(ps.elastic + h * kW, &acc[h].elastic, sizeof(vd));
