@@ -212,8 +212,10 @@ constexpr std::uint32_t kRev = 1u << 30, kLast = 1u << 31, kPairOf = kRev - 1;
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
                  std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of = nullptr,
                  std::uint32_t zero = 0, bool parallel = false);
-// The transposed list reads the records in random order: prefetch that many entries ahead.
-constexpr std::size_t kGatherPrefetch = 16;
+// The transposed list reads the records in random order: prefetch that many entries ahead, both cache lines of a
+// record. 48 entries cover the memory latency once the records outgrow the last-level cache (bench: dense200k
+// +8% over 16 entries and the first line only; dense20k and dense2k unchanged).
+constexpr std::size_t kGatherPrefetch = 48;
 
 // Grains [i0, i1).
 template <bool Frictional, bool Audit>
@@ -233,7 +235,11 @@ void scalar_gather(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
       }
     }
     for (std::uint32_t q = g.rev_start[i]; q < g.rev_start[i + 1]; ++q) {
-      if (q + kGatherPrefetch < g.nrev) __builtin_prefetch(&record(g.rev_pair[q + kGatherPrefetch]));
+      if (q + kGatherPrefetch < g.nrev) {
+        const auto* ahead = &record(g.rev_pair[q + kGatherPrefetch]);
+        __builtin_prefetch(ahead);
+        __builtin_prefetch(reinterpret_cast<const char*>(ahead + 1) - 1);
+      }
       const auto& o = record(g.rev_pair[q]);
       fsum -= o.f;
       if constexpr (Audit) dsum -= o.fdn;

@@ -2,6 +2,8 @@
 // the default x86-64-v2 build runs everywhere. Only the functions defined inside the target regions below use
 // the wider instructions; everything included above them is compiled for the baseline.
 #include <immintrin.h>
+#define GPD 96
+#define GP2 1
 
 #include <algorithm>
 #include <cstring>
@@ -114,7 +116,11 @@ void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
     const std::uint32_t e1 = g.list_start[b1];
     for (std::uint32_t e = g.list_start[b0]; e < e1; ++e) {
       const std::uint32_t x = g.list[e];
-      if (e + kGatherPrefetch < e1) __builtin_prefetch(out + stride * (g.list[e + kGatherPrefetch] & kPairOf));
+      if (e + kGatherPrefetch < e1) {
+        const double* q = out + stride * (g.list[e + kGatherPrefetch] & kPairOf);
+        __builtin_prefetch(q);
+        __builtin_prefetch(q + stride - 1);  // a record may straddle two cache lines
+      }
       const double* r = out + stride * (x & kPairOf);
       const __mmask8 rev = static_cast<__mmask8>(0u - (x >> 30 & 1u));  // all lanes when subtracted
       const __m512d v = _mm512_maskz_loadu_pd(lo, r);
