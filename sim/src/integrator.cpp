@@ -20,6 +20,7 @@ constexpr std::size_t kGrainBlock = 4096;   // fixed summation blocks: thread-co
 constexpr std::size_t kPairBlock = 1024;    // a multiple of pairs::kLanes
 constexpr std::size_t kParallelMin = 1024;  // grains below which step() runs serially
 constexpr std::size_t kGatherBlock = 256;   // grains per work item of the gather
+constexpr std::size_t kGrainChunk = 1024;   // grains per work item of steps 1–2 and 5
 static_assert(kPairBlock % pairs::kLanes == 0);
 
 using pairs::PairSums;
@@ -60,6 +61,7 @@ class SimulationImpl final : public Simulation {
       kernel_ = pairs::hooke_kernel<Frictional, Audit>(simd_);
       gather_ = pairs::gather_kernel<Frictional, Audit>(simd_);
     }
+    grain_kernel_ = pairs::grain_kernel(choose_simd_path(o.pair_kernel));  // any law
     force_.assign(n_, Vec3{});
     if constexpr (Frictional) {
       if (s_.omega.size() != n_) s_.omega.assign(n_, Vec3{});
@@ -100,36 +102,33 @@ class SimulationImpl final : public Simulation {
     const double g = gravity_;
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia;
     const double lim2 = 0.25 * skin_ * skin_, lim2_active = 0.25 * active_skin_ * active_skin_;
-    int moved = 0, moved_active = 0;
-    // 1. half kick, 2. drift (and the rebuild criteria)
-#pragma omp parallel for schedule(static) reduction(| : moved, moved_active) if (par_)
-    for (std::size_t i = 0; i < n_; ++i) {
-      Vec3 v = s_.vel[i] + h * (inv_m * force_[i]);
-      v.z -= h * g;
-      s_.vel[i] = v;
-      s_.pos[i] += dt_ * v;
-      if constexpr (Frictional) s_.omega[i] += (h * inv_i) * torque_[i];
-      if (norm2(s_.pos[i] - nl_.pos_at_build[i]) > lim2) moved = 1;
-      if constexpr (!Audit)
-        if (norm2(s_.pos[i] - pos_at_active_[i]) > lim2_active) moved_active = 1;
-    }
+    const pairs::GrainArgs ga{s_.pos.data(),
+                              s_.vel.data(),
+                              Frictional ? s_.omega.data() : nullptr,
+                              force_.data(),
+                              torque_.data(),
+                              nl_.pos_at_build.data(),
+                              Audit ? nullptr : pos_at_active_.data(),
+                              h,
+                              dt_,
+                              h * g,
+                              inv_m,
+                              h * inv_i,
+                              lim2,
+                              lim2_active};
+    // 1. half kick, 2. drift (and the rebuild criteria: bit 0 the neighbour list, bit 1 the active list)
+    const int moved = grain_loop(ga, true);
     if (timed) t1 = clock::now();
     // 3. neighbour list, and without the audit the active list
-    if (moved) rebuild();
+    if (moved & 1) rebuild();
     if constexpr (!Audit)
-      if (moved_active || active_stale_) build_active();
+      if ((moved & 2) || active_stale_) build_active();
     if (timed) t2 = clock::now();
     // 4. forces
     compute_forces(true);
     if (timed) t3 = clock::now();
     // 5. half kick
-#pragma omp parallel for schedule(static) if (par_)
-    for (std::size_t i = 0; i < n_; ++i) {
-      Vec3 v = s_.vel[i] + h * (inv_m * force_[i]);
-      v.z -= h * g;
-      s_.vel[i] = v;
-      if constexpr (Frictional) s_.omega[i] += (h * inv_i) * torque_[i];
-    }
+    grain_loop(ga, false);
     ke_ = compute_ke(true);
     // 6.
     ++s_.step;
@@ -494,6 +493,19 @@ class SimulationImpl final : public Simulation {
     }
   }
 
+  // Steps 1–2 (drift) or 5 over all grains (pairs::scalar_grains), in fixed chunks; returns the rebuild bits.
+  int grain_loop(const pairs::GrainArgs& a, bool drift) {
+    const std::size_t nchunks = (n_ + kGrainChunk - 1) / kGrainChunk;
+    const pairs::GrainKernel kernel = grain_kernel_;
+    int moved = 0;
+#pragma omp parallel for schedule(static) reduction(| : moved) if (par_)
+    for (std::size_t c = 0; c < nchunks; ++c) {
+      const std::size_t i0 = c * kGrainChunk, i1 = std::min(n_, i0 + kGrainChunk);
+      moved |= kernel ? kernel(a, drift, i0, i1) : pairs::scalar_grains(a, drift, i0, i1);
+    }
+    return moved;
+  }
+
   // Mean KE per grain at full-step velocities. With `audit`, also completes the dissipation of this step:
   // the pair loop integrated the dashpot work with half-step velocities, F·v(t+δt/2) δt; the work the
   // integrator actually does is F·v(t+δt) δt to second order, and v(t+δt) − v(t+δt/2) = (δt/2) a, so the
@@ -549,6 +561,7 @@ class SimulationImpl final : public Simulation {
   pairs::SimdPath simd_ = pairs::SimdPath::scalar;
   pairs::HookeKernel<Frictional, Audit> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
   pairs::GatherKernel<Frictional, Audit> gather_ = nullptr;
+  pairs::GrainKernel grain_kernel_ = nullptr;  // steps 1–2 and 5, or nullptr (scalar)
   bool use_gather_ = false;  // gather_ for the current neighbour list
   NeighborList nl_;
   // The active list (build_active; no-audit variant): pairs k, their i and j, the record of each pair, reference

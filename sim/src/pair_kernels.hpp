@@ -257,10 +257,45 @@ void scalar_gather(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
   }
 }
 
+enum class SimdPath { scalar, avx2, avx512 };  // in increasing order of width
+
+// The grain loops of the integrator (integrator.hpp, steps 1–2 and 5) for grains [i0, i1), element by element:
+// v ← v + (δt/2)(F/m) − (δt/2) g ẑ, and in `drift` also x ← x + δt v and the two rebuild tests |x − x_build|² >
+// lim2 (bit 0 of the result) and |x − x_active|² > lim2_active (bit 1; only with pos_at_active); ω ← ω + (δt/2)
+// τ/I when omega is set. The AVX-512 versions (grain_kernel) do the same IEEE operations on the flat arrays of
+// doubles, subtracting +0 from the x and y components where the scalar code subtracts (δt/2) g from z only
+// (x − (+0) = x for every x, −0 included), so the state is bitwise the same.
+struct GrainArgs {
+  Vec3* pos;
+  Vec3* vel;
+  Vec3* omega;  // nullptr: frictionless
+  const Vec3* force;
+  const Vec3* torque;
+  const Vec3* pos_at_build;
+  const Vec3* pos_at_active;  // nullptr: no active list
+  double h, dt, hg, inv_m, h_inv_i, lim2, lim2_active;  // hg = (δt/2) g, h_inv_i = (δt/2)/I
+};
+inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
+  int moved = 0;
+  for (std::size_t i = i0; i < i1; ++i) {
+    Vec3 v = a.vel[i] + a.h * (a.inv_m * a.force[i]);
+    v.z -= a.hg;
+    a.vel[i] = v;
+    if (a.omega) a.omega[i] += a.h_inv_i * a.torque[i];
+    if (!drift) continue;
+    a.pos[i] += a.dt * v;
+    if (norm2(a.pos[i] - a.pos_at_build[i]) > a.lim2) moved |= 1;
+    if (a.pos_at_active && norm2(a.pos[i] - a.pos_at_active[i]) > a.lim2_active) moved |= 2;
+  }
+  return moved;
+}
+// The AVX-512 version of scalar_grains (same result), or nullptr.
+using GrainKernel = int (*)(const GrainArgs&, bool drift, std::size_t i0, std::size_t i1);
+GrainKernel grain_kernel(SimdPath path);
+
 // SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do positions [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)
 // and return where they stopped; the caller finishes the block with scalar_pairs(). Without the audit they need
 // PairArgs::idx (the active list).
-enum class SimdPath { scalar, avx2, avx512 };  // in increasing order of width
 template <bool Frictional, bool Audit>
 using HookeKernel = std::size_t (*)(const PairArgs<Frictional, Audit>&, std::size_t k0, std::size_t k1, PairSums&);
 // The kernel of `path` for this variant, or nullptr when `path` is scalar.

@@ -2,8 +2,6 @@
 // the default x86-64-v2 build runs everywhere. Only the functions defined inside the target regions below use
 // the wider instructions; everything included above them is compiled for the baseline.
 #include <immintrin.h>
-#define GPD 96
-#define GP2 1
 
 #include <algorithm>
 #include <cstring>
@@ -149,6 +147,78 @@ void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
     }
   }
 }
+
+// scalar_grains (pair_kernels.hpp) on 8 grains = 24 doubles = 3 zmm per array at a time; the rest scalar.
+// Component c of grain l is double 3l + c; norm2 adds x², y², z² in that order, after de-interleaving the squares.
+// Index vectors of the two vpermt2pd that pick component c of 8 grains out of their 24 doubles.
+struct Deinterleave {
+  __m512i first[3], second[3];
+  Deinterleave() {
+    for (int c = 0; c < 3; ++c) {
+      alignas(64) std::int64_t i1[8], i2[8];
+      for (int l = 0; l < 8; ++l) {
+        const int e = 3 * l + c;
+        i1[l] = e < 16 ? e : 0;
+        i2[l] = e < 16 ? l : e - 16 + 8;
+      }
+      first[c] = _mm512_load_si512(i1);
+      second[c] = _mm512_load_si512(i2);
+    }
+  }
+  __m512d component(const __m512d (&q)[3], int c) const {
+    return _mm512_permutex2var_pd(_mm512_permutex2var_pd(q[0], first[c], q[1]), second[c], q[2]);
+  }
+  __m512d norm2(const __m512d (&sq)[3]) const {
+    return _mm512_add_pd(_mm512_add_pd(component(sq, 0), component(sq, 1)), component(sq, 2));
+  }
+};
+int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
+  const __m512d h = _mm512_set1_pd(a.h), inv_m = _mm512_set1_pd(a.inv_m), dt = _mm512_set1_pd(a.dt);
+  const __m512d hi = _mm512_set1_pd(a.h_inv_i), lim2 = _mm512_set1_pd(a.lim2);
+  const __m512d lim2a = _mm512_set1_pd(a.lim2_active);
+  const Deinterleave split;
+  __m512d gz[3];  // (δt/2) g on the z components, +0 elsewhere
+  for (int q = 0; q < 3; ++q) {
+    alignas(64) double g[8];
+    for (int e = 0; e < 8; ++e) g[e] = (8 * q + e) % 3 == 2 ? a.hg : 0.0;
+    gz[q] = _mm512_load_pd(g);
+  }
+  double* const vel = reinterpret_cast<double*>(a.vel);
+  double* const pos = reinterpret_cast<double*>(a.pos);
+  double* const omega = reinterpret_cast<double*>(a.omega);
+  const double* const force = reinterpret_cast<const double*>(a.force);
+  const double* const torque = reinterpret_cast<const double*>(a.torque);
+  const double* const build = reinterpret_cast<const double*>(a.pos_at_build);
+  const double* const active = reinterpret_cast<const double*>(a.pos_at_active);
+  __mmask8 moved = 0, moved_active = 0;
+  std::size_t i = i0;
+  for (; i + 8 <= i1; i += 8) {
+    __m512d sq[3], sqa[3];
+    for (int q = 0; q < 3; ++q) {
+      const std::size_t e = 3 * i + 8 * q;
+      __m512d v = _mm512_add_pd(_mm512_loadu_pd(vel + e), _mm512_mul_pd(h, _mm512_mul_pd(inv_m, _mm512_loadu_pd(force + e))));
+      v = _mm512_sub_pd(v, gz[q]);
+      _mm512_storeu_pd(vel + e, v);
+      if (omega)
+        _mm512_storeu_pd(omega + e, _mm512_add_pd(_mm512_loadu_pd(omega + e), _mm512_mul_pd(hi, _mm512_loadu_pd(torque + e))));
+      if (drift) {
+        const __m512d x = _mm512_add_pd(_mm512_loadu_pd(pos + e), _mm512_mul_pd(dt, v));
+        _mm512_storeu_pd(pos + e, x);
+        const __m512d d = _mm512_sub_pd(x, _mm512_loadu_pd(build + e));
+        sq[q] = _mm512_mul_pd(d, d);
+        if (active) {
+          const __m512d da = _mm512_sub_pd(x, _mm512_loadu_pd(active + e));
+          sqa[q] = _mm512_mul_pd(da, da);
+        }
+      }
+    }
+    if (drift) {
+      moved |= _mm512_cmp_pd_mask(split.norm2(sq), lim2, _CMP_GT_OQ);
+      if (active) moved_active |= _mm512_cmp_pd_mask(split.norm2(sqa), lim2a, _CMP_GT_OQ);
+    }
+  }
+  return (moved ? 1 : 0) | (moved_active ? 2 : 0) | scalar_grains(a, drift, i, i1);
+}
 }  // namespace
 }  // namespace avx512
 #pragma GCC pop_options
@@ -267,6 +337,8 @@ void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_
     list[e - 1] |= kLast;
   }
 }
+
+GrainKernel grain_kernel(SimdPath path) { return path == SimdPath::avx512 ? avx512::grains : nullptr; }
 
 template <bool Frictional, bool Audit>
 GatherKernel<Frictional, Audit> gather_kernel(SimdPath path) {

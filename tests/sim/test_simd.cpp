@@ -171,6 +171,66 @@ TEST(SimdKernel, DiluteGasBitwiseEqualToScalar) {
 
 TEST(SimdKernel, FrictionalPileBitwiseEqualToScalar) { check_both_kernels(0.5); }
 
+// The grain loops (steps 1–2 and 5, pairs::grain_kernel) do 8 grains at a time and the rest scalar; the piles above
+// have multiples of 8 grains. Here N = 13 grains drift apart without gravity, grain `fast` at 2 d/√(d/g) and the
+// others at 1.2, so `fast` alone triggers every rebuild: the neighbour list once it has moved skin/2 = 0.05 d
+// (every 250 steps), the active list once it has moved 0.005 d (every 25). Each slot takes its turn (0–7 are
+// vectorised, 8–12 the scalar rest); the state after every step and the steps of both rebuilds (the reference
+// positions, the build count) must be the scalar loops', frictional with and without the audit, frictionless
+// without (the figures' variant).
+State drifting_grains(const Scene& sc, int fast) {
+  State s;
+  s.n = sc.n;
+  s.box = Box{sc.cell_x, sc.cell_y};
+  s.bed = make_bed(s.box, 3);
+  for (int g = 0; g < sc.n; ++g) {
+    s.pos.push_back(Vec3{1.6 * (g % 4), 1.6 * (g / 4), 3.0});  // 0.6 d apart: they never meet
+    const double a = 0.7 * g, speed = g == fast ? 2.0 : 1.2;
+    s.vel.push_back(speed * Vec3{std::cos(a), std::sin(a), 0.0});
+    if (!sc.frictionless()) s.omega.push_back(Vec3{0.1 * g, -0.2, 0.3});
+  }
+  return s;
+}
+
+TEST(SimdKernel, GrainLoopsAndRebuildTestsMatchScalarForAnyN) {
+  int ran = 0;
+  for (const auto& [mu, audit] : {std::pair{0.5, true}, std::pair{0.5, false}, std::pair{0.0, false}})
+    for (int fast = 0; fast < 13; ++fast) {
+      Scene sc;
+      sc.n = 13;
+      sc.cell_x = sc.cell_y = 6.4;
+      sc.mu = mu;
+      sc.energy_audit = audit;
+      validate(sc);
+      auto ref = make_simulation(sc, drifting_grains(sc, fast),
+                                 SimOptions{.gravity = 0, .pair_kernel = PairKernel::scalar});
+      auto sim = make_simulation(sc, drifting_grains(sc, fast),
+                                 SimOptions{.gravity = 0, .pair_kernel = PairKernel::avx512});
+      if (std::string(sim->pair_kernel()) != "avx512") continue;
+      ++ran;
+      SCOPED_TRACE(testing::Message() << "mu = " << mu << ", audit " << audit << ", fast grain " << fast);
+      int rebuilds = 0;
+      std::vector<Vec3> last = ref->neighbors().pos_at_build;
+      for (int step = 0; step < 300; ++step) {
+        ref->step();
+        sim->step();
+        ASSERT_TRUE(same_bits(ref->state().pos, sim->state().pos)) << "step " << step;
+        ASSERT_TRUE(same_bits(ref->state().vel, sim->state().vel)) << "step " << step;
+        ASSERT_TRUE(same_bits(ref->state().omega, sim->state().omega)) << "step " << step;
+        ASSERT_TRUE(same_bits(ref->neighbors().pos_at_build, sim->neighbors().pos_at_build)) << "step " << step;
+        ASSERT_EQ(ref->timing().active_builds, sim->timing().active_builds) << "step " << step;
+        if (!same_bits(last, ref->neighbors().pos_at_build)) ++rebuilds;
+        last = ref->neighbors().pos_at_build;
+      }
+      EXPECT_EQ(rebuilds, 1);  // after 251 steps
+      if (!audit) {
+        // One at construction, one each 50 steps, and one after the neighbour-list rebuild.
+        EXPECT_GE(ref->timing().active_builds, 1 + 300 / 25);
+      }
+    }
+  if (ran == 0) GTEST_SKIP() << "this CPU has no AVX-512";
+}
+
 TEST(SimdKernel, FrictionlessPileBitwiseEqualToScalar) { check_both_kernels(0.0); }
 
 // Without the energy audit (Scene::energy_audit = false): the same dense pile, Hooke and Hertz, frictional and
