@@ -82,6 +82,8 @@ class SimulationImpl final : public Simulation {
       const State keep = s_;
       compute_forces(false);
       s_.history = keep.history;  // the setup evaluation may have applied the Coulomb reset
+      history_in_state_ = true;   // (to its active copy too: re-read before the first step)
+      xi_active_valid_ = false;
       s_.dissipated = keep.dissipated;
       force_ = carry->force;
       if constexpr (Frictional) torque_ = carry->torque;
@@ -142,8 +144,17 @@ class SimulationImpl final : public Simulation {
     ++timing_.steps;
   }
 
-  State& state() override { return s_; }
-  const State& state() const override { return s_; }
+  // The caller may change the state (history included): the active list's Δs_t is written back and re-read
+  // before the next pair loop.
+  State& state() override {
+    history_to_state();
+    xi_active_valid_ = false;
+    return s_;
+  }
+  const State& state() const override {
+    history_to_state();
+    return s_;
+  }
   double kinetic_energy() const override { return ke_; }
   Energies energies() const override {
     Energies e;
@@ -169,6 +180,7 @@ class SimulationImpl final : public Simulation {
     return f;
   }
   std::vector<Contact> contacts() const override {
+    history_to_state();
     std::vector<Contact> out;
     for (std::size_t k = 0; k < nl_.size(); ++k) {
       const auto [d, r2] = separation(k);
@@ -286,6 +298,8 @@ class SimulationImpl final : public Simulation {
   }
 
   void rebuild(bool allow_sort = true) {
+    history_to_state();  // the sort and rekey() work on the State's history
+    xi_active_valid_ = false;
     if (sort_ && allow_sort) sort_grains();
     nl_.build(s_, skin_, true);
     resize_pairs();
@@ -374,6 +388,7 @@ class SimulationImpl final : public Simulation {
   // from positions only: the same whatever the thread count. Rebuilt in step 3 and whenever the neighbour list
   // changed.
   void build_active() {
+    history_to_state();
     const std::size_t m = nl_.size();
     // kk·3 (Δs_t offsets in doubles) must fit the SIMD kernels' 32-bit lanes.
     if (m > 0x7fffffffu / 3) throw std::length_error("neighbour list too long for the active list (> 7e8 pairs)");
@@ -416,6 +431,10 @@ class SimulationImpl final : public Simulation {
         }
       }
     }
+    if constexpr (Frictional) {
+      xi_active_.resize(na);
+      load_xi_active();
+    }
     // Records by position; the last one (for pairs outside the list) stays zero.
     out_.assign(na + 1, {});
     fn_.assign(na, 0.0);
@@ -427,14 +446,16 @@ class SimulationImpl final : public Simulation {
   }
 
   void compute_forces(bool update) {
-    if constexpr (!Audit)
+    if constexpr (!Audit) {
       if (active_stale_) build_active();
+      if constexpr (Frictional)
+        if (!xi_active_valid_) load_xi_active();
+    }
     // With the audit every pair of the list in order (its energy sums depend on the pair index); without it the
     // active list.
     const std::size_t m = Audit ? nl_.size() : active_.size();
     const pairs::PairArgs<Frictional, Audit> args{Audit ? nl_.i_of.data() : active_i_.data(),
                                                   Audit ? nl_.j.data() : active_j_.data(),
-                                                  Audit ? nullptr : active_.data(),
                                                   s_.pos.data(),
                                                   s_.vel.data(),
                                                   s_.omega.data(),
@@ -446,7 +467,7 @@ class SimulationImpl final : public Simulation {
                                                   update,
                                                   out_.data(),
                                                   fn_.data(),
-                                                  s_.history.xi.data()};
+                                                  Audit ? s_.history.xi.data() : xi_active_.data()};
     const std::size_t nblocks = (m + kPairBlock - 1) / kPairBlock;
     PairSums* sums = sums_.data();
     const pairs::HookeKernel<Frictional, Audit> kernel = kernel_;
@@ -469,6 +490,7 @@ class SimulationImpl final : public Simulation {
       total.contacts += t.contacts;
       total.max_overlap = std::max(total.max_overlap, t.max_overlap);
     }
+    if constexpr (!Audit && Frictional) history_in_state_ = false;  // the pair loop updated the active copy
     contacts_ = total.contacts;
     max_overlap_ = total.max_overlap;
     if constexpr (Audit) {
@@ -490,6 +512,27 @@ class SimulationImpl final : public Simulation {
       const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
       if (gather) gather(g, i0, i1);
       else pairs::scalar_gather<Frictional, Audit>(g, i0, i1);
+    }
+  }
+
+  // Without the audit the pair loop reads and writes Δs_t by active-list position (contiguous vectors instead of
+  // per-lane gathers and scatters), in xi_active_: a copy of the State's Δs_t of the listed pairs (the others are
+  // zero: build_active). The State's copy is brought up to date before anything reads it (state(), contacts(),
+  // the list rebuilds), and the active copy re-read after anything may have changed the State's.
+  void load_xi_active() {
+    if constexpr (!Audit && Frictional) {
+      for (std::size_t p = 0; p < active_.size(); ++p) xi_active_[p] = s_.history.xi[active_[p]];
+      xi_active_valid_ = true;
+      history_in_state_ = true;
+    }
+  }
+  void history_to_state() const {
+    if constexpr (!Audit && Frictional) {
+      if (history_in_state_) return;
+      // Logically const: the State is given the values it stands for.
+      Vec3* xi = const_cast<Vec3*>(s_.history.xi.data());
+      for (std::size_t p = 0; p < active_.size(); ++p) xi[active_[p]] = xi_active_[p];
+      history_in_state_ = true;
     }
   }
 
@@ -570,6 +613,9 @@ class SimulationImpl final : public Simulation {
   std::vector<std::uint32_t> record_of_;  // pair k → its position in the list (its record), or the zero record
   static constexpr std::uint32_t kNoRecord = 0xffffffffu;
   std::vector<Vec3> pos_at_active_;
+  std::vector<Vec3> xi_active_;           // Δs_t by position (load_xi_active)
+  bool xi_active_valid_ = false;          // xi_active_ holds the State's values (or newer ones)
+  mutable bool history_in_state_ = true;  // the State's Δs_t is up to date
   double active_skin_ = 0.01;
   bool active_stale_ = true;
   std::vector<Vec3> force_, torque_;

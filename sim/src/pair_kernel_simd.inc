@@ -75,26 +75,10 @@ inline void store3(Vec3* at, const V3& v) {
   std::memcpy(d + 2 * kW, &c2, sizeof c2);
 }
 
-// Records (and f_n) are by position, so the kW lanes of positions k … k + kW − 1 store them contiguously. Δs_t is
-// by pair (PairArgs): with the audit the pairs k … k + kW − 1 (contiguous loads and stores), without it the pairs
-// kk[l] = idx[k + l] of the active list (per-lane ones).
+// Records, f_n and Δs_t are by position, so the kW lanes of positions k … k + kW − 1 store them contiguously.
 template <int C>
 inline void store_records(double* out, const vd (&c)[C]) {
   store_lanes(out, c, [](int l) { return std::size_t{C} * static_cast<std::size_t>(l); });
-}
-template <bool Audit>
-inline V3 load_pairs3(const Vec3* base, std::size_t k, vu kk) {
-  if constexpr (Audit) return load3(base + k);
-  else return gather3(base, slots(reinterpret_cast<vi>(kk * 3u)));
-}
-template <bool Audit>
-inline void store_pairs3(Vec3* base, std::size_t k, vu kk, const V3& v) {
-  if constexpr (Audit) {
-    store3(base + k, v);
-  } else {
-    const vd c[3] = {v.x, v.y, v.z};
-    store_lanes(reinterpret_cast<double*>(base), c, [kk](int l) { return std::size_t{3} * kk[l]; });
-  }
 }
 
 // Energy accumulators of kW lanes (see PairSums).
@@ -114,10 +98,9 @@ template <bool Frictional, bool Audit>
   const double lx = a.box.lx, ly = a.box.ly;
   const vd zero = {}, one = zero + 1.0, m_grain = zero + 0.5 * units::mass, m_bed = zero + units::mass;
   const V3 zero3 = {zero, zero, zero};
-  vu i, j, kk{};
+  vu i, j;
   std::memcpy(&i, a.ii + k, sizeof i);
   std::memcpy(&j, a.jj + k, sizeof j);
-  if constexpr (!Audit) std::memcpy(&kk, a.idx + k, sizeof kk);
   constexpr std::size_t rec = sizeof(a.out[0]) / sizeof(double);  // doubles per PairForce record
   double* const out = reinterpret_cast<double*>(a.out);
   const vi bed32 = j >= a.n;
@@ -141,7 +124,7 @@ template <bool Frictional, bool Audit>
         const vd xi2 = dot(xi, xi);
         if (a.update) acc.d_coulomb = xi2 != zero ? acc.d_coulomb + 0.5 * f * p.kt * xi2 : acc.d_coulomb;
       }
-      store_pairs3<Audit>(a.xi, k, kk, zero3);
+      store3(a.xi + k, zero3);
     }
     std::memset(static_cast<void*>(a.out + k), 0, kW * sizeof(a.out[0]));
     std::memset(a.fn + k, 0, kW * sizeof(double));
@@ -171,7 +154,7 @@ template <bool Frictional, bool Audit>
     const V3 oi = gather3(a.omega, si);
     const V3 w = select(is_bed, radius * oi, radius * (oi + gather3(a.omega, sj)));
     const V3 vtr = vt - cross(w, nrm);  // relative surface velocity at the contact
-    V3 xi = load_pairs3<Audit>(a.xi, k, kk);
+    V3 xi = load3(a.xi + k);
     [[maybe_unused]] vd xi2_old, u_old;
     if constexpr (Audit) {
       xi2_old = dot(xi, xi);
@@ -202,7 +185,7 @@ template <bool Frictional, bool Audit>
       // An opening contact drops Δs_t and the spring energy 0.5 f_old k_t |Δs_t|² = u_old it stored.
       if (a.update) acc.d_coulomb = open & (xi2_old != zero) ? acc.d_coulomb + u_old : acc.d_coulomb;
     }
-    store_pairs3<Audit>(a.xi, k, kk, select(open, zero3, xi));
+    store3(a.xi + k, select(open, zero3, xi));
     const V3 fp = select(open, zero3, fn * nrm + ft), tq = select(open, zero3, -radius * cross(nrm, ft));
     if constexpr (Audit) {
       const V3 ftan = select(open, zero3, ft);
@@ -224,8 +207,8 @@ template <bool Frictional, bool Audit>
 }
 
 // Software prefetch of positions k … k + kLanes − 1, kPairPrefetch positions ahead of the kernel. The partners'
-// positions, velocities and spins and (without the audit) Δs_t by pair are read at scattered addresses, and the
-// records and f_n are written to lines the cache does not hold; once the arrays outgrow the last-level cache
+// positions, velocities and spins are read at scattered addresses, and the records and f_n are written to lines
+// the cache does not hold; once the arrays outgrow the last-level cache
 // (N = 200000: 565000 active pairs, 27 MB of records) each of these waits for memory, and the hardware
 // prefetcher follows none of them far enough ahead (bench: dense200k 1.22e7 → 1.8e7 particle-steps/s, dense20k
 // +5%). Prefetches change no result.
@@ -243,7 +226,6 @@ template <bool Frictional, bool Audit>
       __builtin_prefetch(a.vel + j);
       if constexpr (Frictional) __builtin_prefetch(a.omega + j);
     }
-    if constexpr (Frictional && !Audit) __builtin_prefetch(a.xi + a.idx[k + l], 1);
   }
 }
 

@@ -69,15 +69,14 @@ struct PairForce<true, false> {
   Vec3 f, tq;
 };
 
-// Everything the pair loop reads and writes, as raw arrays indexed by grain slot, by position p or by pair k. The
-// loop runs over positions p: with the energy audit p is the pair k itself (every pair of the neighbour list, in
-// order); without it, p runs over the active list (pairs that can touch before its next build, integrator.cpp)
-// and k = idx[p]. Results go to records by position; Δs_t, part of the State, is indexed by pair.
+// Everything the pair loop reads and writes, as raw arrays indexed by grain slot or by position p. The loop runs
+// over positions p: with the energy audit p is the pair k itself (every pair of the neighbour list, in order);
+// without it, p runs over the active list (pairs that can touch before its next build, integrator.cpp). Results
+// and Δs_t are by position (without the audit Δs_t is the active list's copy of the State's, integrator.cpp).
 template <bool Frictional, bool Audit>
 struct PairArgs {
   const std::uint32_t* ii;  // owner i of position p
   const std::uint32_t* jj;  // partner of position p: grain j < n, or bed sphere j − n
-  const std::uint32_t* idx;  // pair k of position p; nullptr: k = p
   const Vec3* pos;
   const Vec3* vel;
   const Vec3* omega;  // frictional only
@@ -89,7 +88,7 @@ struct PairArgs {
   bool update;  // increment Δs_t and integrate dissipation (false for the setup evaluation)
   PairForce<Frictional, Audit>* out;  // by position p
   double* fn;  // signed normal force (Eq. 2), by position p
-  Vec3* xi;    // Δs_t (frictional only), by pair k
+  Vec3* xi;    // Δs_t (frictional only), by position p
 };
 
 // Positions [k0, k1) of one block starting at a multiple of kLanes, one at a time. Without the audit (Audit = false)
@@ -104,8 +103,8 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
   [[maybe_unused]] const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
   const bool update = a.update;
   for (std::size_t q = k0; q < k1; ++q) {
-    const std::size_t k = a.idx ? a.idx[q] : q;
-    [[maybe_unused]] const std::size_t l = k % kLanes;  // with the audit k = q
+    const std::size_t k = q;  // Δs_t by position
+    [[maybe_unused]] const std::size_t l = k % kLanes;  // the energy lanes (with the audit position = pair)
     const std::uint32_t i = a.ii[q], j = a.jj[q];
     const bool is_bed = j >= a.n;
     const Vec3 pj = is_bed ? a.bed[j - a.n] : a.pos[j];
@@ -294,8 +293,7 @@ using GrainKernel = int (*)(const GrainArgs&, bool drift, std::size_t i0, std::s
 GrainKernel grain_kernel(SimdPath path);
 
 // SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do positions [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)
-// and return where they stopped; the caller finishes the block with scalar_pairs(). Without the audit they need
-// PairArgs::idx (the active list).
+// and return where they stopped; the caller finishes the block with scalar_pairs().
 template <bool Frictional, bool Audit>
 using HookeKernel = std::size_t (*)(const PairArgs<Frictional, Audit>&, std::size_t k0, std::size_t k1, PairSums&);
 // The kernel of `path` for this variant, or nullptr when `path` is scalar.

@@ -40,14 +40,22 @@ frame_every = 100000
 observe_every = 500
 )";
 
-class Checkpoint : public ::testing::TestWithParam<int> {};
+// Threads, and whether the energy audit runs (without it the pair loop keeps Δs_t in its active list's copy, which
+// a checkpoint must capture and a resume re-read: integrator.cpp, history_to_state).
+struct CheckpointCase {
+  int threads;
+  bool audit;
+};
+class Checkpoint : public ::testing::TestWithParam<CheckpointCase> {};
 
 TEST_P(Checkpoint, KilledAtRandomMomentsAndResumedIsByteIdentical) {
-  const int threads = GetParam();
-  const fs::path dir = fs::temp_directory_path() / ("silbert_ckpt_" + std::to_string(threads) + "_" + std::to_string(::getpid()));
+  const int threads = GetParam().threads;
+  const bool audit = GetParam().audit;
+  const fs::path dir = fs::temp_directory_path() / ("silbert_ckpt_" + std::to_string(threads) + (audit ? "" : "_off") +
+                                                    "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::ofstream(dir / "s.toml") << kScene;
+  std::ofstream(dir / "s.toml") << kScene << (audit ? "" : "energy_audit = false\n");
   const std::string settle = dem::test::bin_dir() + "/settle " + (dir / "s.toml").string() + " --threads " +
                              std::to_string(threads);
   const std::string quiet = " 2>> " + (dir / "log.txt").string();
@@ -55,7 +63,7 @@ TEST_P(Checkpoint, KilledAtRandomMomentsAndResumedIsByteIdentical) {
 
   const std::string resumable = settle + " -o " + (dir / "out.h5").string() + " --checkpoint " +
                                 (dir / "ck.h5").string() + " --checkpoint-every 0.2 --resume";
-  std::mt19937 gen(1234u + static_cast<unsigned>(threads));
+  std::mt19937 gen(1234u + static_cast<unsigned>(threads) + (audit ? 0u : 7u));
   std::uniform_real_distribution<double> delay(0.4, 1.6);
   int kills = 0;
   for (int attempt = 0; attempt < 3; ++attempt) {
@@ -89,7 +97,11 @@ TEST_P(Checkpoint, KilledAtRandomMomentsAndResumedIsByteIdentical) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Threads, Checkpoint, ::testing::Values(1, 2));
+INSTANTIATE_TEST_SUITE_P(Threads, Checkpoint,
+                         ::testing::Values(CheckpointCase{1, true}, CheckpointCase{2, true}, CheckpointCase{1, false}),
+                         [](const auto& p) {
+                           return std::to_string(p.param.threads) + (p.param.audit ? "" : "_no_audit");
+                         });
 
 // A SIGKILL between create and rename leaves `X.tmp.<pid>`; the next writer of X (a resumed run) removes it, but
 // never the temporary file of a live writer, its own, or a name that only looks similar.
