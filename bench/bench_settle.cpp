@@ -25,6 +25,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <fcntl.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -465,7 +466,9 @@ const char* const kCaveats =
     "\n## Reading these figures\n\n"
     "- Every (workload, program, width) runs in its own process, interleaved within each repetition, so all "
     "face the same load; still, on a shared 2-core machine the load (table above) moves single figures by up "
-    "to 2x between repetitions. The 1-thread / 1-rank ratios are the robust numbers.\n"
+    "to 2x between repetitions. The 1-thread / 1-rank ratios are the robust numbers: in each repetition our "
+    "1-thread runs and LAMMPS's 1-rank run are pinned to the same CPU (repetition r on the r-th CPU, cycling), "
+    "since one vCPU of this virtual machine can run 25% slower than the other for minutes.\n"
     "- 2 threads / 2 ranks need both cores; with a load average above 2 they measure the contention, not the "
     "code. With libgomp's default (spinning) wait policy a nice'd 2-thread run loses a whole time slice at "
     "each of the ~6 barriers per step when another process holds a core (up to 100x slower); "
@@ -481,11 +484,18 @@ struct ChildResult {
   long rss_kb = 0;  // largest process of the child tree
 };
 
+// `cpu` >= 0: the child (and what it starts) runs on that CPU only.
 ChildResult run_child(const std::vector<std::string>& argv, const std::string& log,
-                      const std::vector<std::pair<std::string, std::string>>& env = {}) {
+                      const std::vector<std::pair<std::string, std::string>>& env = {}, int cpu = -1) {
   ChildResult r;
   const pid_t pid = fork();
   if (pid == 0) {
+    if (cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(cpu, &set);
+      if (sched_setaffinity(0, sizeof set, &set) != 0) std::perror("sched_setaffinity");
+    }
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, 1);
@@ -615,6 +625,15 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   prepare(work, 2);
   const std::string lmp = sh("command -v lmp");
   const std::string mpirun = sh("command -v mpirun");
+  std::vector<int> cpus;  // the CPUs this process may use; repetition r pins its 1-thread runs to cpus[r mod size]
+  {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0)
+      for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  }
+  auto cpu_of = [&cpus](int rep) { return cpus.empty() ? -1 : cpus[static_cast<std::size_t>(rep) % cpus.size()]; };
   if (lammps && (lmp.empty() || mpirun.empty())) {
     std::fprintf(stderr, "bench: lmp or mpirun not found (apt-get install lammps), or pass --no-lammps\n");
     return 2;
@@ -630,6 +649,8 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     const std::string data = work + "/lammps/" + sp.name + ".data";
     const double n = static_cast<double>(sp.n);
     for (int rep = 0; rep < reps; ++rep) {
+      // The 1-thread and 1-rank runs of a repetition share one CPU (cpu_of), so that their ratio compares the
+      // programs and not the CPUs: on this virtual machine one vCPU can run 25% slower than the other for minutes.
       // 1 thread, the same without the energy audit, 2 threads, the same without the audit, 2 threads with
       // OMP_WAIT_POLICY=passive: each audit-off run next to its audit-on one, so both see the same load.
       for (int variant : {1, 4, 2, 5, 3}) {
@@ -642,7 +663,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         std::vector<std::string> args = {self, "--run", file, "--threads", std::to_string(t), "--steps",
                                          std::to_string(row.steps), "--max-wall", std::to_string(max_wall)};
         if (!audit) args.push_back("--no-audit");
-        auto r = run_child(args, log, env);
+        auto r = run_child(args, log, env, t == 1 ? cpu_of(rep) : -1);
         auto kv = parse_kv(r.out);
         if (r.rc != 0 || kv.empty()) {
           std::fprintf(stderr, "bench: our run failed (rc %d), see %s\n", r.rc, log.c_str());
@@ -671,7 +692,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
                             work + "/lammps/in.bench", "-var", "data", data, "-var", "steps", std::to_string(row.steps),
                             "-var", "newton", newton, "-var", "tmax", std::to_string(static_cast<int>(max_wall)),
                             "-log", "none", "-echo", "none"},
-                           log);
+                           log, {}, p == 1 ? cpu_of(rep) : -1);
         auto kv = parse_lammps(r.out);
         if (r.rc != 0 || !kv.count("wall")) {
           std::fprintf(stderr, "bench: LAMMPS failed (rc %d), see %s\n", r.rc, log.c_str());
@@ -763,7 +784,12 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       g << "- dense stage, ours 1 thread / LAMMPS 1 rank = " << fmt("%.2f", n1 / l1)
         << " without the energy audit (like-for-like: LAMMPS computes none), " << fmt("%.2f", o1 / l1)
         << " with it (goal >= 3): " << (n1 / l1 >= 3 ? "met" : "NOT met") << " without, "
-        << (o1 / l1 >= 3 ? "met" : "NOT met") << " with\n";
+        << (o1 / l1 >= 3 ? "met" : "NOT met") << " with; per repetition (both on the same CPU) without the audit:";
+      const auto& on = r.ours1n.at("pss");
+      const auto& lm = r.lmp1.count("pss") ? r.lmp1.at("pss") : std::vector<double>{};
+      for (std::size_t k = 0; k < std::min(on.size(), lm.size()); ++k)
+        g << (k ? ", " : " ") << fmt("%.2f", on[k] / lm[k]) << " (CPU " << cpu_of(static_cast<int>(k)) << ")";
+      g << "\n";
       const double o2p = med(r.ours2p, "pss"), n2 = med(r.ours2n, "pss");
       g << "- dense stage, ours 1 -> 2 threads = " << fmt("%.2f", o2 / o1) << " x default, " << fmt("%.2f", o2p / o1)
         << " x with OMP_WAIT_POLICY=passive, " << fmt("%.2f", n2 / n1)

@@ -62,6 +62,7 @@ class SimulationImpl final : public Simulation {
       gather_ = pairs::gather_kernel<Frictional, Audit>(simd_);
     }
     grain_kernel_ = pairs::grain_kernel(choose_simd_path(o.pair_kernel));  // any law
+    kick_ke_kernel_ = pairs::kick_ke_kernel(choose_simd_path(o.pair_kernel));
     force_.assign(n_, Vec3{});
     if constexpr (Frictional) {
       if (s_.omega.size() != n_) s_.omega.assign(n_, Vec3{});
@@ -129,9 +130,13 @@ class SimulationImpl final : public Simulation {
     // 4. forces
     compute_forces(true);
     if (timed) t3 = clock::now();
-    // 5. half kick
-    grain_loop(ga, false);
-    ke_ = compute_ke(true);
+    // 5. half kick (and without the audit the KE in the same pass)
+    if constexpr (Audit) {
+      grain_loop(ga, false);
+      ke_ = compute_ke(true);
+    } else {
+      ke_ = kick_and_ke(ga);
+    }
     // 6.
     ++s_.step;
     s_.time = static_cast<double>(s_.step) * dt_;
@@ -549,6 +554,22 @@ class SimulationImpl final : public Simulation {
     return moved;
   }
 
+  // Step 5 and compute_ke() in one pass (no audit): the same KE blocks, each the same sequence of adds.
+  double kick_and_ke(const pairs::GrainArgs& a) {
+    const std::size_t nblocks = (n_ + kGrainBlock - 1) / kGrainBlock;
+    ke_blocks_.resize(nblocks);
+    double* partial = ke_blocks_.data();
+    const pairs::KickKeKernel kernel = kick_ke_kernel_;
+#pragma omp parallel for schedule(static) if (par_)
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      const std::size_t i0 = b * kGrainBlock, i1 = std::min(n_, i0 + kGrainBlock);
+      partial[b] = kernel ? kernel(a, i0, i1) : pairs::scalar_kick_ke(a, i0, i1);
+    }
+    double total = 0;
+    for (std::size_t b = 0; b < nblocks; ++b) total += partial[b];
+    return n_ > 0 ? total / static_cast<double>(n_) : 0.0;
+  }
+
   // Mean KE per grain at full-step velocities. With `audit`, also completes the dissipation of this step:
   // the pair loop integrated the dashpot work with half-step velocities, F·v(t+δt/2) δt; the work the
   // integrator actually does is F·v(t+δt) δt to second order, and v(t+δt) − v(t+δt/2) = (δt/2) a, so the
@@ -605,6 +626,7 @@ class SimulationImpl final : public Simulation {
   pairs::HookeKernel<Frictional, Audit> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
   pairs::GatherKernel<Frictional, Audit> gather_ = nullptr;
   pairs::GrainKernel grain_kernel_ = nullptr;  // steps 1–2 and 5, or nullptr (scalar)
+  pairs::KickKeKernel kick_ke_kernel_ = nullptr;  // step 5 with the KE (no audit), or nullptr (scalar)
   bool use_gather_ = false;  // gather_ for the current neighbour list
   NeighborList nl_;
   // The active list (build_active; no-audit variant): pairs k, their i and j, the record of each pair, reference

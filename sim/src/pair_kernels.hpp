@@ -291,6 +291,25 @@ inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::si
 // The AVX-512 version of scalar_grains (same result), or nullptr.
 using GrainKernel = int (*)(const GrainArgs&, bool drift, std::size_t i0, std::size_t i1);
 GrainKernel grain_kernel(SimdPath path);
+// Step 5 and the kinetic energy in one pass: the half kick of scalar_grains (drift = false), and the sum, in grain
+// order from +0, of ½ m |v|² and (when omega is set) ½ I |ω|² of each grain after its kick: the sequence of adds of
+// the integrator's KE sum over one of its blocks (integrator.cpp, compute_ke); `sum` continues a sum. The AVX-512
+// version computes the terms 8 grains at a time and adds them in the same order, so the sum is bitwise the same.
+inline double scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double sum = 0) {
+  for (std::size_t i = i0; i < i1; ++i) {
+    Vec3 v = a.vel[i] + a.h * (a.inv_m * a.force[i]);
+    v.z -= a.hg;
+    a.vel[i] = v;
+    sum += 0.5 * units::mass * norm2(v);
+    if (a.omega) {
+      a.omega[i] += a.h_inv_i * a.torque[i];
+      sum += 0.5 * units::inertia * norm2(a.omega[i]);
+    }
+  }
+  return sum;
+}
+using KickKeKernel = double (*)(const GrainArgs&, std::size_t i0, std::size_t i1);
+KickKeKernel kick_ke_kernel(SimdPath path);
 
 // SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do positions [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)
 // and return where they stopped; the caller finishes the block with scalar_pairs().

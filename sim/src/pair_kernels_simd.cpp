@@ -219,6 +219,50 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
   }
   return (moved ? 1 : 0) | (moved_active ? 2 : 0) | scalar_grains(a, drift, i, i1);
 }
+double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
+  const __m512d h = _mm512_set1_pd(a.h), inv_m = _mm512_set1_pd(a.inv_m), hi = _mm512_set1_pd(a.h_inv_i);
+  const __m512d half_m = _mm512_set1_pd(0.5 * units::mass), half_i = _mm512_set1_pd(0.5 * units::inertia);
+  const Deinterleave split;
+  __m512d gz[3];  // (δt/2) g on the z components, +0 elsewhere
+  for (int q = 0; q < 3; ++q) {
+    alignas(64) double g[8];
+    for (int e = 0; e < 8; ++e) g[e] = (8 * q + e) % 3 == 2 ? a.hg : 0.0;
+    gz[q] = _mm512_load_pd(g);
+  }
+  double* const vel = reinterpret_cast<double*>(a.vel);
+  double* const omega = reinterpret_cast<double*>(a.omega);
+  const double* const force = reinterpret_cast<const double*>(a.force);
+  const double* const torque = reinterpret_cast<const double*>(a.torque);
+  double sum = 0;
+  std::size_t i = i0;
+  for (; i + 8 <= i1; i += 8) {
+    __m512d sv[3], sw[3];
+    for (int q = 0; q < 3; ++q) {
+      const std::size_t e = 3 * i + 8 * q;
+      __m512d v = _mm512_add_pd(_mm512_loadu_pd(vel + e), _mm512_mul_pd(h, _mm512_mul_pd(inv_m, _mm512_loadu_pd(force + e))));
+      v = _mm512_sub_pd(v, gz[q]);
+      _mm512_storeu_pd(vel + e, v);
+      sv[q] = _mm512_mul_pd(v, v);
+      if (omega) {
+        const __m512d w = _mm512_add_pd(_mm512_loadu_pd(omega + e), _mm512_mul_pd(hi, _mm512_loadu_pd(torque + e)));
+        _mm512_storeu_pd(omega + e, w);
+        sw[q] = _mm512_mul_pd(w, w);
+      }
+    }
+    alignas(64) double tv[8], tw[8];
+    _mm512_store_pd(tv, _mm512_mul_pd(half_m, split.norm2(sv)));
+    if (omega) {
+      _mm512_store_pd(tw, _mm512_mul_pd(half_i, split.norm2(sw)));
+      for (int l = 0; l < 8; ++l) {
+        sum += tv[l];
+        sum += tw[l];
+      }
+    } else {
+      for (int l = 0; l < 8; ++l) sum += tv[l];
+    }
+  }
+  return scalar_kick_ke(a, i, i1, sum);  // the rest continues the same sum
+}
 }  // namespace
 }  // namespace avx512
 #pragma GCC pop_options
@@ -339,6 +383,7 @@ void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_
 }
 
 GrainKernel grain_kernel(SimdPath path) { return path == SimdPath::avx512 ? avx512::grains : nullptr; }
+KickKeKernel kick_ke_kernel(SimdPath path) { return path == SimdPath::avx512 ? avx512::kick_ke : nullptr; }
 
 template <bool Frictional, bool Audit>
 GatherKernel<Frictional, Audit> gather_kernel(SimdPath path) {

@@ -175,9 +175,9 @@ TEST(SimdKernel, FrictionalPileBitwiseEqualToScalar) { check_both_kernels(0.5); 
 // have multiples of 8 grains. Here N = 13 grains drift apart without gravity, grain `fast` at 2 d/√(d/g) and the
 // others at 1.2, so `fast` alone triggers every rebuild: the neighbour list once it has moved skin/2 = 0.05 d
 // (every 250 steps), the active list once it has moved 0.005 d (every 25). Each slot takes its turn (0–7 are
-// vectorised, 8–12 the scalar rest); the state after every step and the steps of both rebuilds (the reference
-// positions, the build count) must be the scalar loops', frictional with and without the audit, frictionless
-// without (the figures' variant).
+// vectorised, 8–12 the scalar rest); the state and the KE (step 5 and the KE sum in one pass without the audit)
+// after every step and the steps of both rebuilds (the reference positions, the build count) must be the scalar
+// loops', frictional with and without the audit, frictionless without (the figures' variant).
 State drifting_grains(const Scene& sc, int fast) {
   State s;
   s.n = sc.n;
@@ -217,6 +217,7 @@ TEST(SimdKernel, GrainLoopsAndRebuildTestsMatchScalarForAnyN) {
         ASSERT_TRUE(same_bits(ref->state().pos, sim->state().pos)) << "step " << step;
         ASSERT_TRUE(same_bits(ref->state().vel, sim->state().vel)) << "step " << step;
         ASSERT_TRUE(same_bits(ref->state().omega, sim->state().omega)) << "step " << step;
+        ASSERT_TRUE(same_bits(ref->kinetic_energy(), sim->kinetic_energy())) << "step " << step;
         ASSERT_TRUE(same_bits(ref->neighbors().pos_at_build, sim->neighbors().pos_at_build)) << "step " << step;
         ASSERT_EQ(ref->timing().active_builds, sim->timing().active_builds) << "step " << step;
         if (!same_bits(last, ref->neighbors().pos_at_build)) ++rebuilds;
