@@ -172,22 +172,47 @@ struct Deinterleave {
     return _mm512_add_pd(_mm512_add_pd(component(sq, 0), component(sq, 1)), component(sq, 2));
   }
 };
-int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
-  const __m512d h = _mm512_set1_pd(a.h), inv_m = _mm512_set1_pd(a.inv_m), dt = _mm512_set1_pd(a.dt);
-  const __m512d hi = _mm512_set1_pd(a.h_inv_i), lim2 = _mm512_set1_pd(a.lim2);
-  const __m512d lim2a = _mm512_set1_pd(a.lim2_active);
-  const Deinterleave split;
-  __m512d gz[3];  // (δt/2) g on the z components, +0 elsewhere
-  for (int q = 0; q < 3; ++q) {
-    alignas(64) double g[8];
-    for (int e = 0; e < 8; ++e) g[e] = (8 * q + e) % 3 == 2 ? a.hg : 0.0;
-    gz[q] = _mm512_load_pd(g);
+// The half kick of scalar_grains on the flat arrays: doubles e … e + 7, which are the q-th zmm of 8 grains.
+struct Kick {
+  explicit Kick(const GrainArgs& a)
+      : h(_mm512_set1_pd(a.h)),
+        inv_m(_mm512_set1_pd(a.inv_m)),
+        hi(_mm512_set1_pd(a.h_inv_i)),
+        vel(reinterpret_cast<double*>(a.vel)),
+        omega(reinterpret_cast<double*>(a.omega)),
+        force(reinterpret_cast<const double*>(a.force)),
+        torque(reinterpret_cast<const double*>(a.torque)) {
+    for (int q = 0; q < 3; ++q) {  // (δt/2) g on the z components, +0 elsewhere
+      alignas(64) double g[8];
+      for (int e = 0; e < 8; ++e) g[e] = (8 * q + e) % 3 == 2 ? a.hg : 0.0;
+      gz[q] = _mm512_load_pd(g);
+    }
   }
-  double* const vel = reinterpret_cast<double*>(a.vel);
+  // v + (δt/2)(F/m) − (δt/2) g ẑ, stored and returned.
+  __m512d velocity(std::size_t e, int q) const {
+    const __m512d f = _mm512_loadu_pd(force + e);
+    const __m512d v = _mm512_sub_pd(_mm512_add_pd(_mm512_loadu_pd(vel + e), _mm512_mul_pd(h, _mm512_mul_pd(inv_m, f))), gz[q]);
+    _mm512_storeu_pd(vel + e, v);
+    return v;
+  }
+  // ω + ((δt/2)/I) τ, stored and returned (omega set).
+  __m512d spin(std::size_t e) const {
+    const __m512d w = _mm512_add_pd(_mm512_loadu_pd(omega + e), _mm512_mul_pd(hi, _mm512_loadu_pd(torque + e)));
+    _mm512_storeu_pd(omega + e, w);
+    return w;
+  }
+  __m512d h, inv_m, hi, gz[3];
+  double* vel;
+  double* omega;
+  const double* force;
+  const double* torque;
+};
+
+int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
+  const Kick kick(a);
+  const __m512d dt = _mm512_set1_pd(a.dt), lim2 = _mm512_set1_pd(a.lim2), lim2a = _mm512_set1_pd(a.lim2_active);
+  const Deinterleave split;
   double* const pos = reinterpret_cast<double*>(a.pos);
-  double* const omega = reinterpret_cast<double*>(a.omega);
-  const double* const force = reinterpret_cast<const double*>(a.force);
-  const double* const torque = reinterpret_cast<const double*>(a.torque);
   const double* const build = reinterpret_cast<const double*>(a.pos_at_build);
   const double* const active = reinterpret_cast<const double*>(a.pos_at_active);
   __mmask8 moved = 0, moved_active = 0;
@@ -196,11 +221,8 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
     __m512d sq[3], sqa[3];
     for (int q = 0; q < 3; ++q) {
       const std::size_t e = 3 * i + 8 * q;
-      __m512d v = _mm512_add_pd(_mm512_loadu_pd(vel + e), _mm512_mul_pd(h, _mm512_mul_pd(inv_m, _mm512_loadu_pd(force + e))));
-      v = _mm512_sub_pd(v, gz[q]);
-      _mm512_storeu_pd(vel + e, v);
-      if (omega)
-        _mm512_storeu_pd(omega + e, _mm512_add_pd(_mm512_loadu_pd(omega + e), _mm512_mul_pd(hi, _mm512_loadu_pd(torque + e))));
+      const __m512d v = kick.velocity(e, q);
+      if (a.omega) kick.spin(e);
       if (drift) {
         const __m512d x = _mm512_add_pd(_mm512_loadu_pd(pos + e), _mm512_mul_pd(dt, v));
         _mm512_storeu_pd(pos + e, x);
@@ -219,39 +241,27 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
   }
   return (moved ? 1 : 0) | (moved_active ? 2 : 0) | scalar_grains(a, drift, i, i1);
 }
+
 double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
-  const __m512d h = _mm512_set1_pd(a.h), inv_m = _mm512_set1_pd(a.inv_m), hi = _mm512_set1_pd(a.h_inv_i);
+  const Kick kick(a);
   const __m512d half_m = _mm512_set1_pd(0.5 * units::mass), half_i = _mm512_set1_pd(0.5 * units::inertia);
   const Deinterleave split;
-  __m512d gz[3];  // (δt/2) g on the z components, +0 elsewhere
-  for (int q = 0; q < 3; ++q) {
-    alignas(64) double g[8];
-    for (int e = 0; e < 8; ++e) g[e] = (8 * q + e) % 3 == 2 ? a.hg : 0.0;
-    gz[q] = _mm512_load_pd(g);
-  }
-  double* const vel = reinterpret_cast<double*>(a.vel);
-  double* const omega = reinterpret_cast<double*>(a.omega);
-  const double* const force = reinterpret_cast<const double*>(a.force);
-  const double* const torque = reinterpret_cast<const double*>(a.torque);
   double sum = 0;
   std::size_t i = i0;
   for (; i + 8 <= i1; i += 8) {
     __m512d sv[3], sw[3];
     for (int q = 0; q < 3; ++q) {
       const std::size_t e = 3 * i + 8 * q;
-      __m512d v = _mm512_add_pd(_mm512_loadu_pd(vel + e), _mm512_mul_pd(h, _mm512_mul_pd(inv_m, _mm512_loadu_pd(force + e))));
-      v = _mm512_sub_pd(v, gz[q]);
-      _mm512_storeu_pd(vel + e, v);
+      const __m512d v = kick.velocity(e, q);
       sv[q] = _mm512_mul_pd(v, v);
-      if (omega) {
-        const __m512d w = _mm512_add_pd(_mm512_loadu_pd(omega + e), _mm512_mul_pd(hi, _mm512_loadu_pd(torque + e)));
-        _mm512_storeu_pd(omega + e, w);
+      if (a.omega) {
+        const __m512d w = kick.spin(e);
         sw[q] = _mm512_mul_pd(w, w);
       }
     }
     alignas(64) double tv[8], tw[8];
     _mm512_store_pd(tv, _mm512_mul_pd(half_m, split.norm2(sv)));
-    if (omega) {
+    if (a.omega) {
       _mm512_store_pd(tw, _mm512_mul_pd(half_i, split.norm2(sw)));
       for (int l = 0; l < 8; ++l) {
         sum += tv[l];
