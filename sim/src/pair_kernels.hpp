@@ -212,9 +212,10 @@ void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_
                  std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of = nullptr,
                  std::uint32_t zero = 0, bool parallel = false);
 // The transposed list reads the records in random order: prefetch that many entries ahead, both cache lines of a
-// record. 48 entries cover the memory latency once the records outgrow the last-level cache (bench: dense200k
-// +8% over 16 entries and the first line only; dense20k and dense2k unchanged).
-constexpr std::size_t kGatherPrefetch = 48;
+// record. Far enough ahead for the memory latency once the records outgrow the last-level cache (bench, 1 thread,
+// interleaved runs: dense200k +8% for 48 entries and both lines over 16 and the first line, another +3% for 96;
+// dense20k and dense2k unchanged).
+constexpr std::size_t kGatherPrefetch = 96;
 
 // Grains [i0, i1).
 template <bool Frictional, bool Audit>
