@@ -805,17 +805,22 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         << "): " << fmt("%.2f", hours) << " h (goal < 1 h): " << (hours < 1 ? "met" : "NOT met") << "\n";
     }
   }
-  {
+  // Linear in N, with and without the audit (the figure profiles run without it), and LAMMPS's for reference.
+  using Samples = std::map<std::string, std::vector<double>>;
+  const std::pair<const char*, Samples Row::*> series[] = {
+      {"ours, audit on", &Row::ours1}, {"ours, audit off", &Row::ours1n}, {"LAMMPS 1 rank", &Row::lmp1}};
+  for (const auto& [which, member] : series) {
     double c2 = NAN, c20 = NAN, c200 = NAN;
     for (const auto& r : rows) {
-      if (r.spec.name == "dense2k") c2 = med(r.ours1, "pss");
-      if (r.spec.name == "dense20k") c20 = med(r.ours1, "pss");
-      if (r.spec.name == "dense200k") c200 = med(r.ours1, "pss");
+      const Samples& m = r.*member;
+      if (r.spec.name == "dense2k") c2 = med(m, "pss");
+      if (r.spec.name == "dense20k") c20 = med(m, "pss");
+      if (r.spec.name == "dense200k") c200 = med(m, "pss");
     }
     if (std::isfinite(c2) && std::isfinite(c200))
-      g << "- linear in N (1 thread, particle-steps/s should not depend on N): N=2000 " << fmt("%.3e", c2)
-        << ", N=20000 " << fmt("%.3e", c20) << ", N=200000 " << fmt("%.3e", c200) << "; 200000 vs 2000: "
-        << fmt("%.2f", c200 / c2) << "\n";
+      g << "- linear in N (1 thread, particle-steps/s should not depend on N), " << which << ": N=2000 "
+        << fmt("%.3e", c2) << ", N=20000 " << fmt("%.3e", c20) << ", N=200000 " << fmt("%.3e", c200)
+        << "; 200000 vs 2000: " << fmt("%.2f", c200 / c2) << "\n";
   }
 
   const std::string machine = "nproc " + sh("nproc") + ", CPU: " +
