@@ -191,7 +191,8 @@ struct Kick {
   // v + (δt/2)(F/m) − (δt/2) g ẑ, stored and returned.
   __m512d velocity(std::size_t e, int q) const {
     const __m512d f = _mm512_loadu_pd(force + e);
-    const __m512d v = _mm512_sub_pd(_mm512_add_pd(_mm512_loadu_pd(vel + e), _mm512_mul_pd(h, _mm512_mul_pd(inv_m, f))), gz[q]);
+    const __m512d kicked = _mm512_add_pd(_mm512_loadu_pd(vel + e), _mm512_mul_pd(h, _mm512_mul_pd(inv_m, f)));
+    const __m512d v = _mm512_sub_pd(kicked, gz[q]);
     _mm512_storeu_pd(vel + e, v);
     return v;
   }
