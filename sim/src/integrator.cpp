@@ -395,8 +395,8 @@ class SimulationImpl final : public Simulation {
   void build_active() {
     history_to_state();
     const std::size_t m = nl_.size();
-    // kk·3 (Δs_t offsets in doubles) must fit the SIMD kernels' 32-bit lanes.
-    if (m > 0x7fffffffu / 3) throw std::length_error("neighbour list too long for the active list (> 7e8 pairs)");
+    // Positions are kept in 32 bits (record_of_) and the gather list's entries below 2^30 (pairs::kRev).
+    if (m >= pairs::kRev) throw std::length_error("neighbour list too long for the active list (>= 2^30 pairs)");
     // A 1e-9 d margin over the displacement bound, for the rounding of both distance tests.
     const double c = 1.0 + active_skin_ + 1e-9, c2 = c * c;
     // Two passes over fixed chunks of the list (which pairs are in, then where they go), so the list is the same
