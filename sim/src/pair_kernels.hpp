@@ -103,8 +103,7 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
   [[maybe_unused]] const double ddt = a.update ? dt : 0.0;  // the setup evaluation integrates no dissipation
   const bool update = a.update;
   for (std::size_t q = k0; q < k1; ++q) {
-    const std::size_t k = q;  // Δs_t by position
-    [[maybe_unused]] const std::size_t l = k % kLanes;  // the energy lanes (with the audit position = pair)
+    [[maybe_unused]] const std::size_t l = q % kLanes;  // the energy lanes (with the audit position = pair)
     const std::uint32_t i = a.ii[q], j = a.jj[q];
     const bool is_bed = j >= a.n;
     const Vec3 pj = is_bed ? a.bed[j - a.n] : a.pos[j];
@@ -116,16 +115,16 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
       if constexpr (Frictional) {
         // Δs_t is dropped when the contact opens: the spring energy it stored at the last step is lost.
         if constexpr (Audit) {
-          if (update && norm2(a.xi[k]) != 0.0) {
+          if (update && norm2(a.xi[q]) != 0.0) {
             double f_old = 1.0;
             if constexpr (L == LawKind::hertz) {
               const Vec3 v = is_bed ? a.vel[i] : a.vel[i] - a.vel[j];
               f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
             }
-            ps.d_coulomb[l] += 0.5 * f_old * p.kt * norm2(a.xi[k]);
+            ps.d_coulomb[l] += 0.5 * f_old * p.kt * norm2(a.xi[q]);
           }
         }
-        a.xi[k] = Vec3{};
+        a.xi[q] = Vec3{};
       }
       continue;
     }
@@ -160,11 +159,11 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
       if constexpr (Audit) {
         double f_old = f;
         if constexpr (L == LawKind::hertz) f_old = law_factor<L>(std::max(0.0, units::diameter - norm(d - dt * v)));
-        u_old = 0.5 * f_old * p.kt * norm2(a.xi[k]);
+        u_old = 0.5 * f_old * p.kt * norm2(a.xi[q]);
       }
-      const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, a.xi[k]);  // Eq. 3
+      const Vec3 ft = tangential_force(p, nrm, vtr, fn, f, m_eff, dt, update, a.xi[q]);  // Eq. 3
       if constexpr (Audit) {
-        const double u_new = 0.5 * f * p.kt * norm2(a.xi[k]);
+        const double u_new = 0.5 * f * p.kt * norm2(a.xi[q]);
         ps.elastic[l] += u_new;
         // Tangential work on the relative motion not stored in the spring is dissipated.
         const double lost = -dot(ft, vtr) * ddt - (update ? u_new - u_old : 0.0);
@@ -275,13 +274,18 @@ struct GrainArgs {
   const Vec3* pos_at_active;  // nullptr: no active list
   double h, dt, hg, inv_m, h_inv_i, lim2, lim2_active;  // hg = (δt/2) g, h_inv_i = (δt/2)/I
 };
+// The half kick of grain i; returns its new velocity.
+inline Vec3 half_kick(const GrainArgs& a, std::size_t i) {
+  Vec3 v = a.vel[i] + a.h * (a.inv_m * a.force[i]);
+  v.z -= a.hg;
+  a.vel[i] = v;
+  if (a.omega) a.omega[i] += a.h_inv_i * a.torque[i];
+  return v;
+}
 inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
   int moved = 0;
   for (std::size_t i = i0; i < i1; ++i) {
-    Vec3 v = a.vel[i] + a.h * (a.inv_m * a.force[i]);
-    v.z -= a.hg;
-    a.vel[i] = v;
-    if (a.omega) a.omega[i] += a.h_inv_i * a.torque[i];
+    const Vec3 v = half_kick(a, i);
     if (!drift) continue;
     a.pos[i] += a.dt * v;
     if (norm2(a.pos[i] - a.pos_at_build[i]) > a.lim2) moved |= 1;
@@ -298,14 +302,9 @@ GrainKernel grain_kernel(SimdPath path);
 // version computes the terms 8 grains at a time and adds them in the same order, so the sum is bitwise the same.
 inline double scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double sum = 0) {
   for (std::size_t i = i0; i < i1; ++i) {
-    Vec3 v = a.vel[i] + a.h * (a.inv_m * a.force[i]);
-    v.z -= a.hg;
-    a.vel[i] = v;
+    const Vec3 v = half_kick(a, i);
     sum += 0.5 * units::mass * norm2(v);
-    if (a.omega) {
-      a.omega[i] += a.h_inv_i * a.torque[i];
-      sum += 0.5 * units::inertia * norm2(a.omega[i]);
-    }
+    if (a.omega) sum += 0.5 * units::inertia * norm2(a.omega[i]);
   }
   return sum;
 }
