@@ -211,7 +211,8 @@ template <bool Frictional, bool Audit>
 // the cache does not hold; once the arrays outgrow the last-level cache
 // (N = 200000: 565000 active pairs, 27 MB of records) each of these waits for memory, and the hardware
 // prefetcher follows none of them far enough ahead (bench: dense200k 1.22e7 → 1.8e7 particle-steps/s, dense20k
-// +5%). Prefetches change no result.
+// +5%). Prefetches change no result. always_inline: otherwise GCC takes this prefetch-only function for a const
+// one and drops the calls.
 constexpr std::size_t kPairPrefetch = 32;
 template <bool Frictional, bool Audit>
 [[gnu::always_inline]] inline void prefetch_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k) {

@@ -46,6 +46,11 @@ struct CheckpointCase {
   int threads;
   bool audit;
 };
+// Printed into the test list (and so into CTest's test names): without this GoogleTest prints the raw bytes, padding
+// included, which differ from run to run.
+void PrintTo(const CheckpointCase& c, std::ostream* os) {
+  *os << c.threads << " threads, audit " << (c.audit ? "on" : "off");
+}
 class Checkpoint : public ::testing::TestWithParam<CheckpointCase> {};
 
 TEST_P(Checkpoint, KilledAtRandomMomentsAndResumedIsByteIdentical) {
