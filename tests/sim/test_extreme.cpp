@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <ostream>
 
 #include "dem/integrator.hpp"
 #include "dem/setup.hpp"
@@ -19,6 +20,10 @@ struct Extreme {
   bool hertz;
   double gamma_n;  // Hertz only
 };
+
+// Without this GoogleTest prints the struct as raw bytes (the name pointer and padding included), and
+// gtest_discover_tests puts that dump into the CTest names, which then change from build to build.
+void PrintTo(const Extreme& c, std::ostream* os) { *os << c.name; }
 
 Scene scene_of(const Extreme& c) {
   Scene sc;
