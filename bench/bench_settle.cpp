@@ -41,6 +41,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -100,7 +101,7 @@ struct Workload {
   std::map<std::string, std::string> notes;
 };
 
-void h5_write_vec3(hid_t f, const char* name, const std::vector<Vec3>& v) {
+void h5_write_vec3(hid_t f, const char* name, std::span<const Vec3> v) {
   hsize_t dims[2] = {v.size(), 3};
   hid_t sp = H5Screate_simple(2, dims, nullptr);
   hid_t ds = H5Dcreate2(f, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -178,9 +179,18 @@ Workload load_workload(const std::string& path) {
   auto& s = w.state;
   s.box.lx = h5_read_attr_double(f, "lx");
   s.box.ly = h5_read_attr_double(f, "ly");
-  s.pos = h5_read_vec3(f, "pos");
-  s.vel = h5_read_vec3(f, "vel");
-  s.omega = h5_read_vec3(f, "omega");
+  {
+    const auto v = h5_read_vec3(f, "pos");
+    s.pos.assign(v.begin(), v.end());
+  }
+  {
+    const auto v = h5_read_vec3(f, "vel");
+    s.vel.assign(v.begin(), v.end());
+  }
+  {
+    const auto v = h5_read_vec3(f, "omega");
+    s.omega.assign(v.begin(), v.end());
+  }
   s.bed = h5_read_vec3(f, "bed");
   s.n = static_cast<std::int64_t>(s.pos.size());
   if (H5Lexists(f, "final_pos", H5P_DEFAULT) > 0) {
@@ -870,7 +880,8 @@ std::vector<Vec3> trajectory(dem::State s, int threads, std::int64_t steps, std:
   auto sim = dem::make_simulation(sc, std::move(s));
   if (kernel) *kernel = sim->pair_kernel();
   for (std::int64_t k = 0; k < steps; ++k) sim->step();
-  return sim->state().pos;
+  const auto& pos = sim->state().pos;
+  return {pos.begin(), pos.end()};
 }
 
 int trajectory_write(const std::string& ref, const std::string& work, int threads, const std::string& source) {

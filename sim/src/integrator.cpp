@@ -77,7 +77,7 @@ class SimulationImpl final : public Simulation {
       // reference positions restored (so the next rebuild happens at the same step), and the carried forces
       // used for the next half kick. Pair forces are re-evaluated only for the contact report.
       nl_.build(s_, skin_, false);
-      nl_.pos_at_build = carry->pos_at_build;
+      nl_.pos_at_build.assign(carry->pos_at_build.begin(), carry->pos_at_build.end());
       resize_pairs();
       if constexpr (Frictional) s_.history.rekey(nl_.keys);
       const State keep = s_;
@@ -86,8 +86,8 @@ class SimulationImpl final : public Simulation {
       history_in_state_ = true;   // (to its active copy too: re-read before the first step)
       xi_active_valid_ = false;
       s_.dissipated = keep.dissipated;
-      force_ = carry->force;
-      if constexpr (Frictional) torque_ = carry->torque;
+      force_.assign(carry->force.begin(), carry->force.end());
+      if constexpr (Frictional) torque_.assign(carry->torque.begin(), carry->torque.end());
     } else {
       rebuild();
       compute_forces(false);
@@ -220,7 +220,10 @@ class SimulationImpl final : public Simulation {
   }
   const NeighborList& neighbors() const override { return nl_; }
   StepTiming timing() const override { return timing_; }
-  Carry carry() const override { return Carry{force_, torque_, nl_.pos_at_build}; }
+  Carry carry() const override {
+    return Carry{{force_.begin(), force_.end()}, {torque_.begin(), torque_.end()},
+                 {nl_.pos_at_build.begin(), nl_.pos_at_build.end()}};
+  }
   double dt() const override { return dt_; }
   bool frictional() const override { return Frictional; }
   bool energy_audit() const override { return Audit; }
@@ -443,7 +446,7 @@ class SimulationImpl final : public Simulation {
     // Records by position; the last one (for pairs outside the list) stays zero.
     out_.assign(na + 1, {});
     fn_.assign(na, 0.0);
-    pos_at_active_ = s_.pos;
+    pos_at_active_.assign(s_.pos.begin(), s_.pos.end());
     use_gather_ = gather_ && active_.size() >= 2 * n_;
     if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, record_of_.data(), na, par_);
     active_stale_ = false;
@@ -634,13 +637,13 @@ class SimulationImpl final : public Simulation {
   std::vector<std::uint32_t> active_, active_i_, active_j_;
   std::vector<std::uint32_t> record_of_;  // pair k → its position in the list (its record), or the zero record
   static constexpr std::uint32_t kNoRecord = 0xffffffffu;
-  std::vector<Vec3> pos_at_active_;
+  GrainArray pos_at_active_ = grain_array(grain_slot::pos_at_active);
   std::vector<Vec3> xi_active_;           // Δs_t by position (load_xi_active)
   bool xi_active_valid_ = false;          // xi_active_ holds the State's values (or newer ones)
   mutable bool history_in_state_ = true;  // the State's Δs_t is up to date
   double active_skin_ = 0.01;
   bool active_stale_ = true;
-  std::vector<Vec3> force_, torque_;
+  GrainArray force_ = grain_array(grain_slot::force), torque_ = grain_array(grain_slot::torque);
   // Per pair (with the audit) or per active-list position: forces and torque (gathered per grain), and f_n.
   std::vector<pairs::PairForce<Frictional, Audit>> out_;
   std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list)
@@ -684,7 +687,7 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, S
 }
 
 Frame snapshot(const State& s) {
-  Frame f{s.step, s.time, s.pos, s.vel, s.omega};
+  Frame f{s.step, s.time, {s.pos.begin(), s.pos.end()}, {s.vel.begin(), s.vel.end()}, {s.omega.begin(), s.omega.end()}};
   if (!s.id.empty()) {
     for (std::size_t k = 0; k < s.id.size(); ++k) {
       f.pos[s.id[k]] = s.pos[k];

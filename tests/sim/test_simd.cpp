@@ -54,8 +54,9 @@ State dense_pile(const Scene& sc) {
   return s;
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+// Any two arrays of the same element type (std::vector, GrainArray).
+template <class T, class A, class B>
+bool same_bits(const std::vector<T, A>& a, const std::vector<T, B>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -210,7 +211,7 @@ TEST(SimdKernel, GrainLoopsAndRebuildTestsMatchScalarForAnyN) {
       ++ran;
       SCOPED_TRACE(testing::Message() << "mu = " << mu << ", audit " << audit << ", fast grain " << fast);
       int rebuilds = 0;
-      std::vector<Vec3> last = ref->neighbors().pos_at_build;
+      GrainArray last = ref->neighbors().pos_at_build;
       for (int step = 0; step < 300; ++step) {
         ref->step();
         sim->step();

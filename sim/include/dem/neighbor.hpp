@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/grain_array.hpp"
 #include "dem/state.hpp"
 
 namespace dem {
@@ -19,7 +20,7 @@ struct NeighborList {
   // Transpose for the deterministic gather: pairs in which grain g is the second member, in pair order.
   std::vector<std::uint32_t> rev_start;  // [N+1]
   std::vector<std::uint32_t> rev_pair;
-  std::vector<Vec3> pos_at_build;
+  GrainArray pos_at_build = grain_array(grain_slot::pos_at_build);
   std::int64_t builds = 0;
 
   // Builds the list; with `wrap`, first wraps x, y of the grains into [0, L).

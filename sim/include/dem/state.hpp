@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/grain_array.hpp"
 #include "dem/vec3.hpp"
 
 namespace dem {
@@ -51,8 +52,8 @@ struct State {
   // (N ≥ SimOptions::sort_min); empty means slot = grain number. Outputs are always in grain numbers.
   std::vector<std::uint32_t> id;
   Box box;
-  std::vector<Vec3> pos, vel;         // grains
-  std::vector<Vec3> omega;            // spins; empty in the frictionless variant
+  GrainArray pos = grain_array(grain_slot::pos), vel = grain_array(grain_slot::vel);  // grains
+  GrainArray omega = grain_array(grain_slot::omega);  // spins; empty in the frictionless variant
   std::vector<Vec3> bed;              // frozen bed sphere centres
   std::int64_t step = 0;
   double time = 0;
