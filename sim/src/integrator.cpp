@@ -105,12 +105,13 @@ class SimulationImpl final : public Simulation {
     const double g = gravity_;
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia;
     const double lim2 = 0.25 * skin_ * skin_, lim2_active = 0.25 * active_skin_ * active_skin_;
+    const bool skip_nl_test = !Audit && nl_test_bounded_ && !active_stale_;
     const pairs::GrainArgs ga{s_.pos.data(),
                               s_.vel.data(),
                               Frictional ? s_.omega.data() : nullptr,
                               force_.data(),
                               torque_.data(),
-                              nl_.pos_at_build.data(),
+                              skip_nl_test ? nullptr : nl_.pos_at_build.data(),
                               Audit ? nullptr : pos_at_active_.data(),
                               h,
                               dt_,
@@ -120,7 +121,10 @@ class SimulationImpl final : public Simulation {
                               lim2,
                               lim2_active};
     // 1. half kick, 2. drift (and the rebuild criteria: bit 0 the neighbour list, bit 1 the active list)
-    const int moved = grain_loop(ga, true);
+    int moved = grain_loop(ga, true);
+    // The skipped neighbour-list test is done exactly once the active list's bound no longer holds (bit 1).
+    if (skip_nl_test && (moved & 2) && nl_.needs_rebuild(s_, skin_)) moved |= 1;
+    timing_.nl_tests_skipped += skip_nl_test;
     if (timed) t1 = clock::now();
     // 3. neighbour list, and without the audit the active list
     if (moved & 1) rebuild();
@@ -150,10 +154,11 @@ class SimulationImpl final : public Simulation {
   }
 
   // The caller may change the state (history included): the active list's Δs_t is written back and re-read
-  // before the next pair loop.
+  // before the next pair loop, and the neighbour-list test is done in full until the active list is rebuilt.
   State& state() override {
     history_to_state();
     xi_active_valid_ = false;
+    nl_test_bounded_ = false;  // positions may be edited
     return s_;
   }
   const State& state() const override {
@@ -447,6 +452,21 @@ class SimulationImpl final : public Simulation {
     out_.assign(na + 1, {});
     fn_.assign(na, 0.0);
     pos_at_active_.assign(s_.pos.begin(), s_.pos.end());
+    // Until the active list is due again, every grain is within active_skin/2 of pos_at_active_, so within
+    // D + active_skin/2 of the neighbour list's reference, D = max_i |pos_at_active_i − pos_at_build_i|. Where that
+    // is below skin/2, the neighbour-list test of steps 1–2 cannot be true and is skipped (one stream fewer in the
+    // loop): a relative margin of 1e-9 covers the rounding of all three distances, so the rebuild steps, and the
+    // trajectory, are those of the full test.
+    double d2 = 0;
+    const Vec3* const at_build = nl_.pos_at_build.data();
+    if (nl_.pos_at_build.size() == n_) {
+#pragma omp parallel for schedule(static) reduction(max : d2) if (par_)
+      for (std::size_t i = 0; i < n_; ++i) d2 = std::max(d2, norm2(pos_at_active_[i] - at_build[i]));
+      const double bound = std::sqrt(d2) + 0.5 * active_skin_;
+      nl_test_bounded_ = bound * (1 + 1e-9) < 0.5 * skin_;
+    } else {
+      nl_test_bounded_ = false;
+    }
     use_gather_ = gather_ && active_.size() >= 2 * n_;
     if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, record_of_.data(), na, par_);
     active_stale_ = false;
@@ -643,6 +663,7 @@ class SimulationImpl final : public Simulation {
   mutable bool history_in_state_ = true;  // the State's Δs_t is up to date
   double active_skin_ = 0.01;
   bool active_stale_ = true;
+  bool nl_test_bounded_ = false;  // the neighbour-list test is false while the active list stands (build_active)
   GrainArray force_ = grain_array(grain_slot::force), torque_ = grain_array(grain_slot::torque);
   // Per pair (with the audit) or per active-list position: forces and torque (gathered per grain), and f_n.
   std::vector<pairs::PairForce<Frictional, Audit>> out_;

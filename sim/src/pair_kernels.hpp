@@ -270,7 +270,7 @@ struct GrainArgs {
   Vec3* omega;  // nullptr: frictionless
   const Vec3* force;
   const Vec3* torque;
-  const Vec3* pos_at_build;
+  const Vec3* pos_at_build;   // nullptr: the neighbour-list test is known to be false (integrator.cpp)
   const Vec3* pos_at_active;  // nullptr: no active list
   double h, dt, hg, inv_m, h_inv_i, lim2, lim2_active;  // hg = (δt/2) g, h_inv_i = (δt/2)/I
 };
@@ -288,7 +288,7 @@ inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::si
     const Vec3 v = half_kick(a, i);
     if (!drift) continue;
     a.pos[i] += a.dt * v;
-    if (norm2(a.pos[i] - a.pos_at_build[i]) > a.lim2) moved |= 1;
+    if (a.pos_at_build && norm2(a.pos[i] - a.pos_at_build[i]) > a.lim2) moved |= 1;
     if (a.pos_at_active && norm2(a.pos[i] - a.pos_at_active[i]) > a.lim2_active) moved |= 2;
   }
   return moved;

@@ -227,8 +227,10 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
       if (drift) {
         const __m512d x = _mm512_add_pd(_mm512_loadu_pd(pos + e), _mm512_mul_pd(dt, v));
         _mm512_storeu_pd(pos + e, x);
-        const __m512d d = _mm512_sub_pd(x, _mm512_loadu_pd(build + e));
-        sq[q] = _mm512_mul_pd(d, d);
+        if (build) {
+          const __m512d d = _mm512_sub_pd(x, _mm512_loadu_pd(build + e));
+          sq[q] = _mm512_mul_pd(d, d);
+        }
         if (active) {
           const __m512d da = _mm512_sub_pd(x, _mm512_loadu_pd(active + e));
           sqa[q] = _mm512_mul_pd(da, da);
@@ -236,7 +238,7 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
       }
     }
     if (drift) {
-      moved |= _mm512_cmp_pd_mask(split.norm2(sq), lim2, _CMP_GT_OQ);
+      if (build) moved |= _mm512_cmp_pd_mask(split.norm2(sq), lim2, _CMP_GT_OQ);
       if (active) moved_active |= _mm512_cmp_pd_mask(split.norm2(sqa), lim2a, _CMP_GT_OQ);
     }
   }

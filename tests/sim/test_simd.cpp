@@ -11,6 +11,7 @@
 #include <cstring>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dem/integrator.hpp"
@@ -224,7 +225,7 @@ TEST(SimdKernel, GrainLoopsAndRebuildTestsMatchScalarForAnyN) {
         if (!same_bits(last, ref->neighbors().pos_at_build)) ++rebuilds;
         last = ref->neighbors().pos_at_build;
       }
-      EXPECT_EQ(rebuilds, 1);  // after 251 steps
+      EXPECT_EQ(rebuilds, 1);  // after 224 steps (skin/2 = 0.05 d at 2 d/τ, δt = 1.118e-4 τ)
       if (!audit) {
         // One at construction, one each 50 steps, and one after the neighbour-list rebuild.
         EXPECT_GE(ref->timing().active_builds, 1 + 300 / 25);
@@ -234,6 +235,46 @@ TEST(SimdKernel, GrainLoopsAndRebuildTestsMatchScalarForAnyN) {
 }
 
 TEST(SimdKernel, FrictionlessPileBitwiseEqualToScalar) { check_both_kernels(0.0); }
+
+// Without the audit, steps 1–2 leave out the neighbour-list test while the active list's displacement bound proves
+// it false (integrator.cpp, build_active). The rebuild steps must be those of the full test (the audited run):
+// (a) grains drifting until one has gone skin/2 (the test is skipped for most steps, then done in full once the
+// bound lapses); (b) a grain jumping 0.06 d in the first step, right after a build: the skipped test is then done
+// exactly in the step the active list lapses, and must find the rebuild there, not a step later.
+TEST(ActiveList, SkippedNeighbourTestKeepsTheRebuildSteps) {
+  for (const bool jump : {false, true}) {
+    Scene sc;
+    sc.n = 13;
+    sc.cell_x = sc.cell_y = 6.4;
+    State s0 = drifting_grains(sc, 3);
+    if (jump) s0.vel[5] = Vec3{0, 0, 600.0};  // 0.06 d per step, upwards: meets nothing
+    sc.energy_audit = true;
+    validate(sc);
+    auto full = make_simulation(sc, s0, SimOptions{.gravity = 0});
+    sc.energy_audit = false;
+    auto skip = make_simulation(sc, s0, SimOptions{.gravity = 0});
+    SCOPED_TRACE(jump ? "jump" : "drift");
+    const std::int64_t builds0 = full->neighbors().builds;
+    ASSERT_EQ(builds0, skip->neighbors().builds);
+    const int steps = jump ? 3 : 300;
+    for (int step = 1; step <= steps; ++step) {
+      full->step();
+      skip->step();
+      ASSERT_EQ(full->neighbors().builds, skip->neighbors().builds) << "step " << step;
+      ASSERT_TRUE(same_bits(std::as_const(*full).state().pos, std::as_const(*skip).state().pos)) << "step " << step;
+      if (jump && step == 1) {
+        EXPECT_EQ(full->neighbors().builds, builds0 + 1) << "the jump needs a rebuild at once";
+      }
+    }
+    EXPECT_EQ(full->timing().nl_tests_skipped, 0);
+    if (jump) {
+      EXPECT_GE(skip->timing().nl_tests_skipped, 1);
+    } else {
+      EXPECT_EQ(full->neighbors().builds, builds0 + 1);  // grain 3 reaches skin/2 after 224 steps
+      EXPECT_GT(skip->timing().nl_tests_skipped, 150);
+    }
+  }
+}
 
 // Without the energy audit (Scene::energy_audit = false): the same dense pile, Hooke and Hertz, frictional and
 // frictionless, with each kernel this CPU has (Hertz: scalar only), against the audited run of the scalar kernel.

@@ -5,7 +5,9 @@
 //   2. drift       x ← x + δt v
 //   3. neighbour list rebuilt if some grain moved more than skin/2 since the last build (x, y wrapped then;
 //      contact history re-keyed, so it survives the rebuild); without the energy audit, the active list (pairs
-//      within d + active_skin, SimOptions) rebuilt after that or if some grain moved more than active_skin/2
+//      within d + active_skin, SimOptions) rebuilt after that or if some grain moved more than active_skin/2.
+//      (Without the audit the skin/2 test is left out of step 2 while the active list's displacement bound
+//      proves it false, and done exactly when that bound lapses: the same rebuild steps.)
 //   4. forces      pair loop at the new positions with the half-step velocities v, ω (so the dashpots and
 //                  the Δs_t increment see half-step velocities, as in LAMMPS); Δs_t ← Δs_t + v_tr δt;
 //                  dissipated energy integrated with the same velocities
@@ -84,6 +86,7 @@ struct StepTiming {
   double neighbor = 0, forces = 0, integration = 0;  // wall seconds since construction (sampled: 1 step in 16, ×16)
   std::int64_t steps = 0;
   std::int64_t active_builds = 0;  // builds of the active list (no-audit variant; integrator.cpp)
+  std::int64_t nl_tests_skipped = 0;  // steps whose neighbour-list test the active list's bound made unnecessary
 };
 
 struct Energies {
@@ -99,6 +102,8 @@ class Simulation {
  public:
   virtual ~Simulation() = default;
   virtual void step() = 0;
+  // For editing the state: edits belong between this call and the next step() (the integrator re-reads what it
+  // caches: the active list's Δs_t and displacement bound). The const overload is for reading.
   virtual State& state() = 0;
   virtual const State& state() const = 0;
   virtual double kinetic_energy() const = 0;  // mean per grain (trans. + rot.), after the last step
