@@ -16,10 +16,10 @@
 namespace dem {
 namespace {
 
-constexpr std::size_t kGrainBlock = 4096;   // fixed summation blocks: thread-count independent
+constexpr std::size_t kGrainBlock = pairs::kKeBlock;  // fixed summation blocks (KE, audit corrections)
 constexpr std::size_t kPairBlock = 1024;    // a multiple of pairs::kLanes
 constexpr std::size_t kParallelMin = 1024;  // grains below which step() runs serially
-constexpr std::size_t kGatherBlock = 256;   // grains per work item of the gather
+constexpr std::size_t kGatherBlock = kGrainBlock;  // grains per work item of the gather: a KE block (fused kick)
 constexpr std::size_t kGrainChunk = 1024;   // grains per work item of steps 1–2 and 5
 static_assert(kPairBlock % pairs::kLanes == 0);
 
@@ -131,15 +131,15 @@ class SimulationImpl final : public Simulation {
     if constexpr (!Audit)
       if ((moved & 2) || active_stale_) build_active();
     if (timed) t2 = clock::now();
-    // 4. forces
-    compute_forces(true);
+    // 4. forces (without the audit, with the SIMD gather: and step 5 block by block, see compute_forces)
+    const bool kicked = compute_forces(true, Audit ? nullptr : &ga);
     if (timed) t3 = clock::now();
     // 5. half kick (and without the audit the KE in the same pass)
     if constexpr (Audit) {
       grain_loop(ga, false);
       ke_ = compute_ke(true);
     } else {
-      ke_ = kick_and_ke(ga);
+      ke_ = kicked ? sum_ke_blocks() : kick_and_ke(ga);
     }
     // 6.
     ++s_.step;
@@ -473,7 +473,10 @@ class SimulationImpl final : public Simulation {
     ++timing_.active_builds;
   }
 
-  void compute_forces(bool update) {
+  // Step 4. With `kick` (no audit, update) and the SIMD gather, also step 5: each block of grains gets its half
+  // kick and KE (ke_blocks_) right after its forces are summed, while they are in L1 and on the thread that summed
+  // them; the same operations as kick_and_ke. Returns whether it did.
+  bool compute_forces(bool update, const pairs::GrainArgs* kick = nullptr) {
     if constexpr (!Audit) {
       if (active_stale_) build_active();
       if constexpr (Frictional)
@@ -528,19 +531,26 @@ class SimulationImpl final : public Simulation {
       s_.dissipated.coulomb += total.d_coulomb;
     }
     // Deterministic gather (pairs::scalar_gather).
-    const pairs::GatherArgs<Frictional, Audit> g{out_.data(),          Audit ? nullptr : record_of_.data(),
-                                                 nl_.row_start.data(), nl_.rev_start.data(),
-                                                 nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
-                                                 gather_start_.data(), force_.data(),        fdn_grain_.data(),
-                                                 torque_.data(),       ftan_grain_.data()};
+    pairs::GatherArgs<Frictional, Audit> g{out_.data(),          Audit ? nullptr : record_of_.data(),
+                                           nl_.row_start.data(), nl_.rev_start.data(),
+                                           nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
+                                           gather_start_.data(), force_.data(),        fdn_grain_.data(),
+                                           torque_.data(),       ftan_grain_.data()};
     const pairs::GatherKernel<Frictional, Audit> gather = use_gather_ ? gather_ : nullptr;
     const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
+    const bool kicked = gather && update && kick;
+    if (kicked) {
+      ke_blocks_.resize(ngb);
+      g.kick = kick;
+      g.ke = ke_blocks_.data();
+    }
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < ngb; ++b) {
       const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
       if (gather) gather(g, i0, i1);
       else pairs::scalar_gather<Frictional, Audit>(g, i0, i1);
     }
+    return kicked;
   }
 
   // Without the audit the pair loop reads and writes Δs_t by active-list position (contiguous vectors instead of
@@ -577,7 +587,7 @@ class SimulationImpl final : public Simulation {
     return moved;
   }
 
-  // Step 5 and compute_ke() in one pass (no audit): the same KE blocks, each the same sequence of adds.
+  // Step 5 and compute_ke() in one pass (no audit): the same KE blocks (pairs::KeLanes), the same adds.
   double kick_and_ke(const pairs::GrainArgs& a) {
     const std::size_t nblocks = (n_ + kGrainBlock - 1) / kGrainBlock;
     ke_blocks_.resize(nblocks);
@@ -588,8 +598,13 @@ class SimulationImpl final : public Simulation {
       const std::size_t i0 = b * kGrainBlock, i1 = std::min(n_, i0 + kGrainBlock);
       partial[b] = kernel ? kernel(a, i0, i1) : pairs::scalar_kick_ke(a, i0, i1);
     }
+    return sum_ke_blocks();
+  }
+  // The blocks' KE sums in ke_blocks_ (kick_and_ke, or the gather with the kick), in block order; mean per grain.
+  double sum_ke_blocks() const {
+    const std::size_t nblocks = (n_ + kGrainBlock - 1) / kGrainBlock;
     double total = 0;
-    for (std::size_t b = 0; b < nblocks; ++b) total += partial[b];
+    for (std::size_t b = 0; b < nblocks; ++b) total += ke_blocks_[b];
     return n_ > 0 ? total / static_cast<double>(n_) : 0.0;
   }
 
@@ -605,11 +620,12 @@ class SimulationImpl final : public Simulation {
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia, g = gravity_;
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nblocks; ++b) {
-      double sum = 0, corr_n = 0, corr_t = 0;
+      pairs::KeLanes ke;
+      double corr_n = 0, corr_t = 0;
       const std::size_t end = std::min(n_, (b + 1) * kGrainBlock);
       for (std::size_t i = b * kGrainBlock; i < end; ++i) {
-        sum += 0.5 * units::mass * norm2(s_.vel[i]);
-        if constexpr (Frictional) sum += 0.5 * units::inertia * norm2(s_.omega[i]);
+        ke.add(i, s_.vel[i]);
+        if constexpr (Frictional) ke.add_spin(i, s_.omega[i]);
         if constexpr (Audit) {
           if (audit) {
             Vec3 a = inv_m * force_[i];
@@ -619,7 +635,7 @@ class SimulationImpl final : public Simulation {
           }
         }
       }
-      partial[3 * b] = sum;
+      partial[3 * b] = ke.sum();
       partial[3 * b + 1] = corr_n;
       partial[3 * b + 2] = corr_t;
     }

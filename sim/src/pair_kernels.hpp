@@ -184,6 +184,7 @@ void scalar_pairs(const PairArgs<Frictional, Audit>& a, std::size_t k0, std::siz
 // (i, j), in pair order) and then the transposed list (pairs (j, i), in pair order); the second member of a pair
 // gets −f, −fdn, −ftan and the same torque. No atomics, so the sums do not depend on the thread count. Each sum
 // is its own sequence of adds, so leaving out fdn and ftan (no audit) does not change f or the torque.
+struct GrainArgs;
 template <bool Frictional, bool Audit>
 struct GatherArgs {
   const PairForce<Frictional, Audit>* out;  // records, the last one zero (see gather_list)
@@ -198,6 +199,10 @@ struct GatherArgs {
   Vec3* fdn;     // audit only
   Vec3* torque;  // frictional only
   Vec3* ftan;    // frictional and audit only
+  // No audit, AVX-512 gather: step 5 for each block of kKeBlock grains right after its forces are summed (while
+  // they are in L1), the block's KE (kick_ke_kernel) to ke[block]; nullptr: the integrator does step 5 after.
+  const GrainArgs* kick = nullptr;
+  double* ke = nullptr;
 };
 
 // The order of scalar_gather as one flat list, for the SIMD gather (one loop without data-dependent branches): for
@@ -296,17 +301,37 @@ inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::si
 // The AVX-512 version of scalar_grains (same result), or nullptr.
 using GrainKernel = int (*)(const GrainArgs&, bool drift, std::size_t i0, std::size_t i1);
 GrainKernel grain_kernel(SimdPath path);
-// Step 5 and the kinetic energy in one pass: the half kick of scalar_grains (drift = false), and the sum, in grain
-// order from +0, of ½ m |v|² and (when omega is set) ½ I |ω|² of each grain after its kick: the sequence of adds of
-// the integrator's KE sum over one of its blocks (integrator.cpp, compute_ke); `sum` continues a sum. The AVX-512
-// version computes the terms 8 grains at a time and adds them in the same order, so the sum is bitwise the same.
-inline double scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double sum = 0) {
-  for (std::size_t i = i0; i < i1; ++i) {
-    const Vec3 v = half_kick(a, i);
-    sum += 0.5 * units::mass * norm2(v);
-    if (a.omega) sum += 0.5 * units::inertia * norm2(a.omega[i]);
+// The kinetic-energy sum, one rule for every path (integrator.cpp: compute_ke, kick_and_ke, and the gather with the
+// kick): grains in blocks of kKeBlock; within a block, grain i adds ½ m |v_i|² to lane i mod 8 of one set of eight
+// accumulators and ½ I |ω_i|² (frictional) to lane i mod 8 of another, in grain order from +0; the block's sum adds
+// the eight translational lanes, then the eight rotational ones, in lane order from +0; the total adds the blocks'
+// sums in block order. So it is fixed by the grains alone (whatever the thread count), and a SIMD loop keeps one
+// vector per set, with no chain of dependent adds through the grains.
+constexpr std::size_t kKeBlock = 256;
+struct KeLanes {
+  double t[8] = {}, w[8] = {};
+  void add(std::size_t i, const Vec3& v) { t[i & 7] += 0.5 * units::mass * norm2(v); }
+  void add_spin(std::size_t i, const Vec3& omega) { w[i & 7] += 0.5 * units::inertia * norm2(omega); }
+  double sum() const {
+    double s = 0;
+    for (double x : t) s += x;
+    for (double x : w) s += x;
+    return s;
   }
-  return sum;
+};
+// Step 5 and the kinetic energy in one pass, over grains [i0, i1) of one KE block (i0 a multiple of 8): the half
+// kick of scalar_grains (drift = false), each grain's terms after its kick added to `acc`. The AVX-512 version
+// (kick_ke_kernel) does 8 grains at a time, lane for lane the same, and returns acc.sum().
+inline void scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, KeLanes& acc) {
+  for (std::size_t i = i0; i < i1; ++i) {
+    acc.add(i, half_kick(a, i));
+    if (a.omega) acc.add_spin(i, a.omega[i]);
+  }
+}
+inline double scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
+  KeLanes acc;
+  scalar_kick_ke(a, i0, i1, acc);
+  return acc.sum();
 }
 using KickKeKernel = double (*)(const GrainArgs&, std::size_t i0, std::size_t i1);
 KickKeKernel kick_ke_kernel(SimdPath path);

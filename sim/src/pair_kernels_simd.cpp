@@ -94,9 +94,11 @@ inline void store_lanes(double* base, const vd (&c)[C], At at) {
 // (IEEE 754), so those lanes get their sign bit flipped and one add does both. The running sum is stored to the
 // grain's slot after every entry and cleared after its last one (no branch on the row lengths, which the CPU
 // cannot predict).
+double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1);
+
 template <bool Frictional, bool Audit>
 void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::size_t i1) {
-  constexpr std::size_t block = 256, stride = sizeof(PairForce<Frictional, Audit>) / sizeof(double);
+  constexpr std::size_t block = kKeBlock, stride = sizeof(PairForce<Frictional, Audit>) / sizeof(double);
   static_assert(stride == 3 || stride == 6 || stride == 12);
   constexpr bool wide = stride == 12;  // the record needs the ymm part too
   constexpr __mmask8 lo = wide ? 0xff : static_cast<__mmask8>((1u << stride) - 1);  // doubles in the zmm part
@@ -145,6 +147,7 @@ void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
         g.torque[i] = {s[3], s[4], s[5]};
       }
     }
+    if (g.kick) g.ke[b0 / block] = kick_ke(*g.kick, b0, b1);  // b0 is a block start (i0 is: integrator.cpp)
   }
 }
 
@@ -245,11 +248,12 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
   return (moved ? 1 : 0) | (moved_active ? 2 : 0) | scalar_grains(a, drift, i, i1);
 }
 
+// One KE block [i0, i1), i0 a multiple of 8: lane l of the accumulator vectors is lane l of KeLanes.
 double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
   const Kick kick(a);
   const __m512d half_m = _mm512_set1_pd(0.5 * units::mass), half_i = _mm512_set1_pd(0.5 * units::inertia);
   const Deinterleave split;
-  double sum = 0;
+  __m512d acc_t = _mm512_setzero_pd(), acc_w = _mm512_setzero_pd();
   std::size_t i = i0;
   for (; i + 8 <= i1; i += 8) {
     __m512d sv[3], sw[3];
@@ -262,19 +266,14 @@ double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
         sw[q] = _mm512_mul_pd(w, w);
       }
     }
-    alignas(64) double tv[8], tw[8];
-    _mm512_store_pd(tv, _mm512_mul_pd(half_m, split.norm2(sv)));
-    if (a.omega) {
-      _mm512_store_pd(tw, _mm512_mul_pd(half_i, split.norm2(sw)));
-      for (int l = 0; l < 8; ++l) {
-        sum += tv[l];
-        sum += tw[l];
-      }
-    } else {
-      for (int l = 0; l < 8; ++l) sum += tv[l];
-    }
+    acc_t = _mm512_add_pd(acc_t, _mm512_mul_pd(half_m, split.norm2(sv)));
+    if (a.omega) acc_w = _mm512_add_pd(acc_w, _mm512_mul_pd(half_i, split.norm2(sw)));
   }
-  return scalar_kick_ke(a, i, i1, sum);  // the rest continues the same sum
+  KeLanes lanes;
+  _mm512_storeu_pd(lanes.t, acc_t);
+  _mm512_storeu_pd(lanes.w, acc_w);
+  scalar_kick_ke(a, i, i1, lanes);  // the rest (i is a multiple of 8, so the lanes line up)
+  return lanes.sum();
 }
 }  // namespace
 }  // namespace avx512

@@ -11,7 +11,10 @@
 //   4. forces      pair loop at the new positions with the half-step velocities v, ω (so the dashpots and
 //                  the Δs_t increment see half-step velocities, as in LAMMPS); Δs_t ← Δs_t + v_tr δt;
 //                  dissipated energy integrated with the same velocities
-//   5. half kick   as 1, with the new forces;  KE per grain (translational + rotational) summed here
+//   5. half kick   as 1, with the new forces;  KE per grain (translational + rotational) summed here.
+//                  (Without the audit, where the SIMD gather runs, step 4 does this for each block of 256
+//                  grains right after summing its forces: the same operations, so the same bits; its time then
+//                  counts as forces in StepTiming.)
 //   6. step ← step + 1, t ← step·δt
 //
 // After step(): positions, velocities, spins, forces and Δs_t all belong to time t; the forces are those of
@@ -22,8 +25,9 @@
 //
 // Determinism: every pair is computed by exactly one thread and its force stored per pair; each grain then
 // sums its pairs in a fixed order (its own row, then the transposed list). Energies are summed in fixed
-// blocks (4096 grains, 1024 pairs; within a pair block pair k adds to lane k mod 8 and the 8 lanes are added in
-// order, the same for the scalar and the SIMD pair kernels) and the block sums added in order. No atomics, so
+// blocks (256 grains, 1024 pairs; within a block grain or pair k adds to lane k mod 8 and the 8 lanes are added
+// in order, the same for the scalar and the SIMD loops: pairs::KeLanes, PairSums) and the block sums added in
+// order. No atomics, so
 // results depend neither on the thread count nor on the kernel (PairKernel).
 //
 // Energy audit: E_kin + E_el − W_g + D = E_kin(0) + E_el(0), with W_g = m g Σ(z_0 − z) the work of gravity,
