@@ -87,15 +87,15 @@ inline void store_lanes(double* base, const vd (&c)[C], At at) {
 }
 #include "pair_kernel_simd.inc"
 
+double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1);  // step 5 of one KE block
+
 // scalar_gather over gather_list(), a record (PairForce) as one zmm (its first up to 8 doubles) and, for the
 // 12-double record (frictional with the audit), one ymm (doubles 8 … 11). Records: frictional with the audit
 // f, fdn, tq.x, tq.y | tq.z, ftan; frictionless with the audit f, fdn; frictional without it f, tq; frictionless
 // without it f. The transposed list subtracts f, fdn and ftan and adds tq: x − y is by definition x + (−y)
 // (IEEE 754), so those lanes get their sign bit flipped and one add does both. The running sum is stored to the
 // grain's slot after every entry and cleared after its last one (no branch on the row lengths, which the CPU
-// cannot predict).
-double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1);
-
+// cannot predict). With g.kick, each block is then given step 5 and its KE (kick_ke, below).
 template <bool Frictional, bool Audit>
 void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::size_t i1) {
   constexpr std::size_t block = kKeBlock, stride = sizeof(PairForce<Frictional, Audit>) / sizeof(double);
