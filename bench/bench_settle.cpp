@@ -179,18 +179,9 @@ Workload load_workload(const std::string& path) {
   auto& s = w.state;
   s.box.lx = h5_read_attr_double(f, "lx");
   s.box.ly = h5_read_attr_double(f, "ly");
-  {
-    const auto v = h5_read_vec3(f, "pos");
-    s.pos.assign(v.begin(), v.end());
-  }
-  {
-    const auto v = h5_read_vec3(f, "vel");
-    s.vel.assign(v.begin(), v.end());
-  }
-  {
-    const auto v = h5_read_vec3(f, "omega");
-    s.omega.assign(v.begin(), v.end());
-  }
+  dem::assign_from(s.pos, h5_read_vec3(f, "pos"));
+  dem::assign_from(s.vel, h5_read_vec3(f, "vel"));
+  dem::assign_from(s.omega, h5_read_vec3(f, "omega"));
   s.bed = h5_read_vec3(f, "bed");
   s.n = static_cast<std::int64_t>(s.pos.size());
   if (H5Lexists(f, "final_pos", H5P_DEFAULT) > 0) {
@@ -880,8 +871,7 @@ std::vector<Vec3> trajectory(dem::State s, int threads, std::int64_t steps, std:
   auto sim = dem::make_simulation(sc, std::move(s));
   if (kernel) *kernel = sim->pair_kernel();
   for (std::int64_t k = 0; k < steps; ++k) sim->step();
-  const auto& pos = sim->state().pos;
-  return {pos.begin(), pos.end()};
+  return dem::to_vector(sim->state().pos);
 }
 
 int trajectory_write(const std::string& ref, const std::string& work, int threads, const std::string& source) {

@@ -372,18 +372,15 @@ LoadedState read_state(const std::string& path) {
   out.scene_text = read_attr_string(par, "scene");
   std::vector<hsize_t> dims;
   auto pos = read_doubles(file, "/particles/grains/position/value", path, dims);
-  const auto pos_last = last_frame(pos, dims);
-  out.state.pos.assign(pos_last.begin(), pos_last.end());
+  assign_from(out.state.pos, last_frame(pos, dims));
   auto vel = read_doubles(file, "/particles/grains/velocity/value", path, dims);
-  const auto vel_last = last_frame(vel, dims);
-  out.state.vel.assign(vel_last.begin(), vel_last.end());
+  assign_from(out.state.vel, last_frame(vel, dims));
   if (out.state.pos.empty() || out.state.vel.size() != out.state.pos.size())
     throw InputError("'" + path + "': position/velocity datasets have inconsistent shapes");
   out.state.n = static_cast<std::int64_t>(out.state.pos.size());
   if (H5Lexists(file, "/particles/grains/angular_velocity", H5P_DEFAULT) > 0) {
     auto om = read_doubles(file, "/particles/grains/angular_velocity/value", path, dims);
-    const auto om_last = last_frame(om, dims);
-    out.state.omega.assign(om_last.begin(), om_last.end());
+    assign_from(out.state.omega, last_frame(om, dims));
   }
   auto bed = read_doubles(file, "/particles/bed/position", path, dims);
   for (std::size_t i = 0; i + 2 < bed.size(); i += 3) out.state.bed.push_back({bed[i], bed[i + 1], bed[i + 2]});
@@ -545,18 +542,9 @@ Checkpoint read_checkpoint(const std::string& path) {
   s.time = r.d("time");
   s.ke_armed = r.i("ke_armed") != 0;
   s.dissipated = EnergyLedger{r.d("dissipated_normal"), r.d("dissipated_tangential"), r.d("dissipated_coulomb")};
-  {
-    const auto v = r.vecs("pos");
-    s.pos.assign(v.begin(), v.end());
-  }
-  {
-    const auto v = r.vecs("vel");
-    s.vel.assign(v.begin(), v.end());
-  }
-  {
-    const auto v = r.vecs("omega");
-    s.omega.assign(v.begin(), v.end());
-  }
+  assign_from(s.pos, r.vecs("pos"));
+  assign_from(s.vel, r.vecs("vel"));
+  assign_from(s.omega, r.vecs("omega"));
   s.bed = r.vecs("bed");
   c.carry.force = r.vecs("force");
   c.carry.torque = r.vecs("torque");

@@ -77,7 +77,7 @@ class SimulationImpl final : public Simulation {
       // reference positions restored (so the next rebuild happens at the same step), and the carried forces
       // used for the next half kick. Pair forces are re-evaluated only for the contact report.
       nl_.build(s_, skin_, false);
-      nl_.pos_at_build.assign(carry->pos_at_build.begin(), carry->pos_at_build.end());
+      assign_from(nl_.pos_at_build, carry->pos_at_build);
       resize_pairs();
       if constexpr (Frictional) s_.history.rekey(nl_.keys);
       const State keep = s_;
@@ -86,8 +86,8 @@ class SimulationImpl final : public Simulation {
       history_in_state_ = true;   // (to its active copy too: re-read before the first step)
       xi_active_valid_ = false;
       s_.dissipated = keep.dissipated;
-      force_.assign(carry->force.begin(), carry->force.end());
-      if constexpr (Frictional) torque_.assign(carry->torque.begin(), carry->torque.end());
+      assign_from(force_, carry->force);
+      if constexpr (Frictional) assign_from(torque_, carry->torque);
     } else {
       rebuild();
       compute_forces(false);
@@ -225,10 +225,7 @@ class SimulationImpl final : public Simulation {
   }
   const NeighborList& neighbors() const override { return nl_; }
   StepTiming timing() const override { return timing_; }
-  Carry carry() const override {
-    return Carry{{force_.begin(), force_.end()}, {torque_.begin(), torque_.end()},
-                 {nl_.pos_at_build.begin(), nl_.pos_at_build.end()}};
-  }
+  Carry carry() const override { return Carry{to_vector(force_), to_vector(torque_), to_vector(nl_.pos_at_build)}; }
   double dt() const override { return dt_; }
   bool frictional() const override { return Frictional; }
   bool energy_audit() const override { return Audit; }
@@ -451,7 +448,7 @@ class SimulationImpl final : public Simulation {
     // Records by position; the last one (for pairs outside the list) stays zero.
     out_.assign(na + 1, {});
     fn_.assign(na, 0.0);
-    pos_at_active_.assign(s_.pos.begin(), s_.pos.end());
+    pos_at_active_ = s_.pos;
     // Until the active list is due again, every grain is within active_skin/2 of pos_at_active_, so within
     // D + active_skin/2 of the neighbour list's reference, D = max_i |pos_at_active_i − pos_at_build_i|. Where that
     // is below skin/2, the neighbour-list test of steps 1–2 cannot be true and is skipped (one stream fewer in the
@@ -724,7 +721,7 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, S
 }
 
 Frame snapshot(const State& s) {
-  Frame f{s.step, s.time, {s.pos.begin(), s.pos.end()}, {s.vel.begin(), s.vel.end()}, {s.omega.begin(), s.omega.end()}};
+  Frame f{s.step, s.time, to_vector(s.pos), to_vector(s.vel), to_vector(s.omega)};
   if (!s.id.empty()) {
     for (std::size_t k = 0; k < s.id.size(); ++k) {
       f.pos[s.id[k]] = s.pos[k];

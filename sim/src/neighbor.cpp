@@ -131,7 +131,7 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
     for (std::size_t k = 0; k < m; ++k)
       if (j[k] < n) rev_pair[fill[j[k]]++] = static_cast<std::uint32_t>(k);
   }
-  pos_at_build.assign(s.pos.begin(), s.pos.end());
+  pos_at_build = s.pos;
   ++builds;
 }
 

@@ -59,4 +59,12 @@ inline constexpr unsigned pos = 0, vel = 1, omega = 2, force = 3, torque = 4, po
 
 inline GrainArray grain_array(unsigned slot) { return GrainArray(StaggeredAllocator<Vec3>(slot)); }
 
+// Between a GrainArray and a plain std::vector<Vec3> (file buffers, Carry, Frame): element copies, the target
+// keeping its own allocator (slot). Two GrainArrays copy with `=`.
+template <class A, class B>
+void assign_from(std::vector<Vec3, A>& to, const std::vector<Vec3, B>& from) {
+  to.assign(from.begin(), from.end());
+}
+inline std::vector<Vec3> to_vector(const GrainArray& a) { return {a.begin(), a.end()}; }
+
 }  // namespace dem
