@@ -138,6 +138,25 @@ def evaluate($t):
         | {measured: $an, err: $ane, deviation: $d, bar: ($k * $e), verdict: (if $d <= $k * $e then "PASS" else "FAIL" end),
            detail: "alpha_n = \($an | sig3) ± \($ane | sig3), 1 - alpha = \((1 - $a) | sig3) ± \($ae | sig3)", runs: $runs}
       end
+  elif $s.type == "rdf_all" then
+    # The Eq. 6 exponent at every point x >= xmin of a series, each against the published value with the same
+    # tolerance as the single-point target; measured = the largest deviation. A point without its rdf fit is
+    # MISSING (a claim about every k_n is not tested on some of them).
+    [pts($s.series)[] | select(.x >= $s.xmin)] as $ps | runs_of($ps) as $runs
+    | ($t.tolerance_reference // $t.published) as $ref
+    | if ($ps | length) < 2 then missing("fewer than 2 points with x >= \($s.xmin) in the \($P) plan"; $runs)
+      elif any($ps[]; .rdf == null or .rdf.error != null) then
+        missing("rdf fit missing or failed at x = \([$ps[] | select(.rdf == null or .rdf.error != null) | .x] | map(tostring) | join(", "))"; $runs)
+      else [$ps[] | {x, a: .rdf.parameters.alpha, e: (.rdf.errors.alpha // 0)}
+             | . + {d: ((.a - $ref) | fabs)}
+             | . + {bar: (if $k != null then $k * .e else $tol end)}] as $q
+        | ($q | max_by(.d - .bar)) as $w
+        | {measured: $w.a, err: $w.e, deviation: $w.d, bar: $w.bar,
+           verdict: (if ($q | all(.d <= .bar)) then "PASS" else "FAIL" end),
+           detail: ("alpha at x = " + ([$q[] | "\(.x): \(.a | sig3) ± \(.e | sig3)"] | join(", "))
+             + "; |alpha - \($ref)| largest beyond its bar at x = \($w.x): \($w.d | sig3) vs \($w.bar | sig3)"),
+           runs: $runs}
+      end
   elif $s.type == "monotonic" or $s.type == "plateau" then
     [pts($s.series)[] | select(.measure != null) | select($s.type == "monotonic" or .x >= $s.xmin)] as $ps
     | runs_of($ps) as $runs

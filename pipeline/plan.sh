@@ -163,7 +163,9 @@ while IFS= read -r line || [ -n "$line" ]; do
           } >>"$MK"
           ALL_MEAS+=("$pdir/measure.json")
         fi
-        case ",$figs," in *,6,*) ALL_FITS+=("$pdir/fit_rdf.json") ;; esac
+        # Eq. 6 fits for Fig. 6 and for every point of the k_n sweeps (the Fig. 6 caption's claim that the
+        # same power law holds up to the largest k_n: targets alpha_all_kn_*)
+        case ",$figs," in *,6,* | *,7a,* | *,7b,*) ALL_FITS+=("$pdir/fit_rdf.json") ;; esac
         x=${avals[0]}
         printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$x" "$pkey" "$figs" "$(echo "$sorted" | tr '\n' ',' | sed 's/,$//')" \
           "$(printf '%s ' "${ov[@]}" | sed 's/ $//')" >>"$PTS"
