@@ -56,6 +56,15 @@ def evaluate($t):
   ($t.test) as $s | ($t.tolerance[$P] // null) as $tol
   | ($tol | if type == "object" then .nsigma else null end) as $k
   | if $s.type == "info" then {verdict: "INFO", detail: $s.reason, runs: []}
+  elif $s.type == "steps_info" then
+    # Reported, not tested: steps the series' runs took (the paper's counts are for its own pile).
+    [pts($s.series)[] | select(.x == ($s.x | num))] as $ps | [runs_of($ps)[] | select(.done) | .steps | num | select(. != null)] as $st
+    | if ($st | length) == 0 then {verdict: "INFO", detail: "no finished run; \($s.reason)", runs: runs_of($ps)}
+      else ($st | sort) as $o
+        | {verdict: "INFO", measured: $o[(($o | length) / 2 | floor)],
+           detail: "steps of the \($o | length) runs of \($s.series) x = \($s.x): \($o | map(tostring) | join(", ")); \($s.reason)",
+           runs: runs_of($ps)}
+      end
   elif $tol == null then {verdict: "INFO", detail: "no tolerance for profile \($P)", runs: []}
   elif $s.type == "value" then
     (if ($s.from // "point") == "point" then pt($s.series; $s.x) else null end) as $p
@@ -155,6 +164,57 @@ def evaluate($t):
            verdict: (if ($q | all(.d <= .bar)) then "PASS" else "FAIL" end),
            detail: ("alpha at x = " + ([$q[] | "\(.x): \(.a | sig3) ± \(.e | sig3)"] | join(", "))
              + "; |alpha - \($ref)| largest beyond its bar at x = \($w.x): \($w.d | sig3) vs \($w.bar | sig3)"),
+           runs: $runs}
+      end
+  elif $s.type == "plateau_differs" then
+    # The levels of two series for x >= xmin (inverse-variance means of their points) differ by more than k sigma.
+    def level($ser): [pts($ser)[] | select(.measure != null and .x >= $s.xmin)]
+      | {n: length, pts: ., w: [.[] | 1 / (((.measure[$s.err] // 0) | sq) + 1e-300)]}
+      | . + {mean: (([range(0; .n) as $i | .w[$i] * .pts[$i].measure[$s.field]] | add) / (.w | add)),
+             err: (1 / (.w | add) | sqrt)};
+    level($s.series_a) as $a | level($s.series_b) as $b | runs_of($a.pts + $b.pts) as $runs
+    | if $a.n < 1 or $b.n < 1 then missing("no measured point with x >= \($s.xmin) in \($s.series_a) or \($s.series_b)"; $runs)
+      else ($a.mean - $b.mean) as $d | ((($a.err | sq) + ($b.err | sq)) | sqrt) as $e
+        | {measured: $d, err: $e, verdict: (if ($d | fabs) > $k * $e then "PASS" else "FAIL" end),
+           detail: "\($s.field) for x >= \($s.xmin): \($a.mean | sig3) ± \($a.err | sig3) (\($s.series_a), \($a.n) points) vs \($b.mean | sig3) ± \($b.err | sig3) (\($s.series_b), \($b.n) points); difference \((($d | fabs) / ($e + 1e-300)) | sig3) sigma",
+           runs: $runs}
+      end
+  elif $s.type == "eq8_fails" then
+    # Eq. 8 does not hold: the k-sigma chi2-profile interval of alpha_n and 1 - alpha +- k sigma (Eq. 6 fit) do not
+    # overlap (stricter than k sigma on the difference).
+    pt($s.rdf_series; $s.rdf_x) as $p | fitof($s.fit_series; "stiffness"; "--profile-exponent") as $f
+    | (runs_of([$p // empty]) + runs_of(pts($s.fit_series)) | unique_by(.sha)) as $runs
+    | if $p == null or $p.rdf == null or $p.rdf.error != null then missing("rdf fit missing or failed"; $runs)
+      elif $f == null or $f.fit == null or $f.fit.error != null then missing("profile fit missing or failed"; $runs)
+      elif $f.fit.interval.nsigma != $k then missing("profile interval made at \($f.fit.interval.nsigma) sigma, tolerance asks \($k)"; $runs)
+      else (1 - $p.rdf.parameters.alpha) as $c | ($p.rdf.errors.alpha // 0) as $ce | $f.fit.interval as $iv
+        | ((if $iv.lo_at_grid_edge then -1e300 else $iv.alpha_n_lo end) <= $c + $k * $ce
+           and (if $iv.hi_at_grid_edge then 1e300 else $iv.alpha_n_hi end) >= $c - $k * $ce) as $overlap
+        | {measured: $f.fit.parameters.alpha_n, err: null, verdict: (if $overlap then "FAIL" else "PASS" end),
+           detail: ("\($k) sigma profile interval of alpha_n: "
+             + (if $iv.lo_at_grid_edge then "below " else "[\($iv.alpha_n_lo | sig3), " end) + "\($iv.alpha_n_hi | sig3)"
+             + (if $iv.hi_at_grid_edge then " or more" else "" end) + (if $iv.lo_at_grid_edge then "" else "]" end)
+             + " (best \($f.fit.parameters.alpha_n | sig3)); 1 - alpha = \($c | sig3) ± \($ce | sig3) (\($s.rdf_series) x = \($s.rdf_x)): "
+             + (if $overlap then "inside or touching" else "outside" end)),
+           runs: $runs}
+      end
+  elif $s.type == "z_phii_limit" then
+    # z extrapolated to phi_i = phi_f: a weighted straight line z(phi_i) through the series' points, evaluated at the
+    # fixed point phi* = A + B exp(-C phi*) of the series' Eq. 9 fit; passes if z(phi*) - k sigma > bound (sigma from
+    # the line's covariance; the uncertainty of phi* is left out).
+    [pts($s.series)[] | select(.measure != null)] as $ps | fitof($s.series; "phi-initial"; "") as $f | runs_of($ps) as $runs
+    | if ($ps | length) < 3 then missing("fewer than 3 measured points"; $runs)
+      elif $f == null or $f.fit == null or $f.fit.error != null then missing("Eq. 9 fit missing or failed"; $runs)
+      else [$ps[] | {x, y: .measure.z, w: (1 / (((.measure.z_err // 0) | sq) + 1e-300))}] as $q
+        | ([$q[].w] | add) as $S | ([$q[] | .w * .x] | add) as $Sx | ([$q[] | .w * .x * .x] | add) as $Sxx
+        | ([$q[] | .w * .y] | add) as $Sy | ([$q[] | .w * .x * .y] | add) as $Sxy
+        | ($S * $Sxx - $Sx * $Sx) as $D
+        | (($Sxx * $Sy - $Sx * $Sxy) / $D) as $a | (($S * $Sxy - $Sx * $Sy) / $D) as $b
+        | ($f.fit.parameters) as $e9
+        | (reduce range(0; 200) as $_ (0.6; $e9.A + $e9.B * ((-$e9.C * .) | exp))) as $phi
+        | ($a + $b * $phi) as $z | (($Sxx / $D + $phi * $phi * $S / $D - 2 * $phi * $Sx / $D) | sqrt) as $ze
+        | {measured: $z, err: $ze, verdict: (if $z - $k * $ze > $s.bound then "PASS" else "FAIL" end),
+           detail: "z = \($a | sig3) + \($b | sig3) phi_i through \($q | length) points (phi_i = \([$q[].x] | map(tostring) | join(", "))); phi_i = phi_f at \($phi | sig3) (Eq. 9 fit); z there \($z | sig3) ± \($ze | sig3); z - \($k) sigma = \(($z - $k * $ze) | sig3) vs bound \($s.bound)",
            runs: $runs}
       end
   elif $s.type == "monotonic" or $s.type == "plateau" then

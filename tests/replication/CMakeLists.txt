@@ -29,9 +29,9 @@ function(silbert_pipeline_fixture name profile label timeout)
     TIMEOUT ${timeout} PROCESSORS 2)
 endfunction()
 
-# The grading logic itself on hand-made bundles (no runs): label unit.
+# The grading logic itself on hand-made bundles (no runs; ~2 s of jq: label integration).
 add_test(NAME pipeline.check_jq COMMAND ${SILBERT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/check_jq_test.sh ${_src})
-set_tests_properties(pipeline.check_jq PROPERTIES LABELS unit TIMEOUT 60)
+set_tests_properties(pipeline.check_jq PROPERTIES LABELS integration TIMEOUT 60)
 
 silbert_pipeline_fixture(anchor anchor anchor 900)
 silbert_pipeline_fixture(replication reduced replication 7200)
