@@ -465,7 +465,8 @@ class SimulationImpl final : public Simulation {
       nl_test_bounded_ = false;
     }
     use_gather_ = gather_ && active_.size() >= 2 * n_;
-    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, record_of_.data(), na, par_);
+    if (use_gather_)
+      pairs::gather_list_active(active_i_.data(), active_j_.data(), na, n_, gather_list_, gather_start_, scratch_);
     active_stale_ = false;
     ++timing_.active_builds;
   }
@@ -681,6 +682,7 @@ class SimulationImpl final : public Simulation {
   // Per pair (with the audit) or per active-list position: forces and torque (gathered per grain), and f_n.
   std::vector<pairs::PairForce<Frictional, Audit>> out_;
   std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list)
+  std::vector<std::uint32_t> scratch_;                    // pairs::gather_list_active's cursors
   // Dissipative parts for the energy audit, gathered per grain (empty without the audit).
   std::vector<Vec3> fdn_grain_, ftan_grain_;
   std::vector<double> fn_;

@@ -215,6 +215,12 @@ constexpr std::uint32_t kRev = 1u << 30, kLast = 1u << 31, kPairOf = kRev - 1;
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
                  std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of = nullptr,
                  std::uint32_t zero = 0, bool parallel = false);
+// The same list as gather_list(nl, n, …, record_of, na) for the active list (records 0 … na−1 in pair order, pair p
+// between i[p] and j[p]; record na is the zero record), built from the na listed pairs alone: counting sort by grain
+// instead of two passes over the whole neighbour list. `own` is scratch.
+void gather_list_active(const std::uint32_t* i, const std::uint32_t* j, std::uint32_t na, std::size_t n,
+                        std::vector<std::uint32_t>& list, std::vector<std::uint32_t>& list_start,
+                        std::vector<std::uint32_t>& own);
 // The transposed list reads the records in random order: prefetch that many entries ahead, both cache lines of a
 // record. Far enough ahead for the memory latency once the records outgrow the last-level cache (bench, 1 thread,
 // interleaved runs: dense200k +8% for 48 entries and both lines over 16 and the first line, another +3% for 96;

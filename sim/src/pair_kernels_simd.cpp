@@ -394,6 +394,28 @@ void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_
   }
 }
 
+void gather_list_active(const std::uint32_t* i, const std::uint32_t* j, std::uint32_t na, std::size_t n,
+                        std::vector<std::uint32_t>& list, std::vector<std::uint32_t>& list_start,
+                        std::vector<std::uint32_t>& own) {
+  if (na >= kRev) throw std::length_error("gather_list_active: more than 2^30 pairs");
+  // Per grain its own-row entries (pairs with i = grain), then its transposed ones (j = grain), each in pair order,
+  // and at least one entry (the zero record na): gather_list's order, p growing with the pair index.
+  own.assign(n, 0);
+  list_start.assign(n + 1, 0);  // list_start[g + 1]: first the grain's transposed count
+  for (std::uint32_t p = 0; p < na; ++p) {
+    ++own[i[p]];
+    if (j[p] < n) ++list_start[j[p] + 1];
+  }
+  for (std::size_t g = 0; g < n; ++g) list_start[g + 1] = list_start[g] + std::max(own[g] + list_start[g + 1], 1u);
+  list.assign(list_start[n], na);  // a grain without pairs keeps the zero record
+  for (std::size_t g = 0; g < n; ++g) own[g] = list_start[g];  // cursors
+  for (std::uint32_t p = 0; p < na; ++p) list[own[i[p]]++] = p;
+  // each cursor now stands after its grain's own row, where the transposed entries go
+  for (std::uint32_t p = 0; p < na; ++p)
+    if (j[p] < n) list[own[j[p]]++] = p | kRev;
+  for (std::size_t g = 0; g < n; ++g) list[list_start[g + 1] - 1] |= kLast;
+}
+
 GrainKernel grain_kernel(SimdPath path) { return path == SimdPath::avx512 ? avx512::grains : nullptr; }
 KickKeKernel kick_ke_kernel(SimdPath path) { return path == SimdPath::avx512 ? avx512::kick_ke : nullptr; }
 
