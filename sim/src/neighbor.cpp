@@ -1,5 +1,7 @@
 #include "dem/neighbor.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -74,51 +76,59 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   const auto ox = offsets(nx, true), oy = offsets(ny, true), oz = offsets(nz, false);
   const double rc2 = cutoff * cutoff;
 
-  // Two deterministic passes over grains: count, then fill; each row sorted by j.
-  std::vector<std::vector<std::uint32_t>> rows(n);
-#pragma omp parallel for schedule(static) if (n >= 1024)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 pi = s.pos[i];
-    const std::size_t c = cell_idx[i];
-    const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny),
-              cz = static_cast<int>(c / (static_cast<std::size_t>(nx) * ny));
-    auto& row = rows[i];
-    row.clear();
-    for (int dz : oz) {
-      const int z = cz + dz;
-      if (z < 0 || z >= nz) continue;
-      for (int dy : oy) {
-        const int y = ((cy + dy) % ny + ny) % ny;
-        for (int dx : ox) {
-          const int x = ((cx + dx) % nx + nx) % nx;
-          const std::size_t cc = (static_cast<std::size_t>(z) * ny + y) * nx + x;
-          for (std::uint32_t m = cell_start[cc]; m < cell_start[cc + 1]; ++m) {
-            const std::uint32_t a = members[m];
-            if (a <= i) continue;  // half list; bed indices are ≥ N > i
-            const Vec3 pj = a < n ? s.pos[a] : s.bed[a - n];
-            const Vec3 d = min_image(pi - pj, s.box);
-            if (norm2(d) < rc2) row.push_back(a);
+  // Rows, each sorted by j, built by contiguous ranges of grains into one reused buffer per range (no allocation
+  // once the buffers have grown), then copied into place after a prefix sum of the row lengths: the list does not
+  // depend on the number of ranges or threads.
+  const bool par = n >= 1024;
+  const std::size_t nranges = par ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : 1;
+  if (scratch.size() < nranges) scratch.resize(nranges);
+  row_start.assign(n + 1, 0);
+#pragma omp parallel for schedule(static, 1) if (par)
+  for (std::size_t r = 0; r < nranges; ++r) {
+    auto& buf = scratch[r];
+    buf.clear();
+    for (std::size_t i = n * r / nranges; i < n * (r + 1) / nranges; ++i) {
+      const std::size_t before = buf.size();
+      const Vec3 pi = s.pos[i];
+      const std::size_t c = cell_idx[i];
+      const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny),
+                cz = static_cast<int>(c / (static_cast<std::size_t>(nx) * ny));
+      for (int dz : oz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= nz) continue;
+        for (int dy : oy) {
+          const int y = ((cy + dy) % ny + ny) % ny;
+          for (int dx : ox) {
+            const int x = ((cx + dx) % nx + nx) % nx;
+            const std::size_t cc = (static_cast<std::size_t>(z) * ny + y) * nx + x;
+            for (std::uint32_t m = cell_start[cc]; m < cell_start[cc + 1]; ++m) {
+              const std::uint32_t a = members[m];
+              if (a <= i) continue;  // half list; bed indices are ≥ N > i
+              const Vec3 pj = a < n ? s.pos[a] : s.bed[a - n];
+              const Vec3 d = min_image(pi - pj, s.box);
+              if (norm2(d) < rc2) buf.push_back(a);
+            }
           }
         }
       }
+      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(before), buf.end());
+      row_start[i + 1] = static_cast<std::uint32_t>(buf.size() - before);
     }
-    std::sort(row.begin(), row.end());
   }
-  row_start.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) row_start[i + 1] = row_start[i] + static_cast<std::uint32_t>(rows[i].size());
+  for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
   const std::size_t m = row_start[n];
   j.resize(m);
   i_of.resize(m);
   keys.resize(m);
-#pragma omp parallel for schedule(static) if (n >= 1024)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t k = row_start[i];
-    for (std::uint32_t a : rows[i]) {
-      j[k] = a;
-      i_of[k] = static_cast<std::uint32_t>(i);
-      keys[k] = ContactHistory::key(static_cast<std::uint32_t>(i), a);
-      ++k;
-    }
+#pragma omp parallel for schedule(static, 1) if (par)
+  for (std::size_t r = 0; r < nranges; ++r) {
+    const std::size_t i0 = n * r / nranges, i1 = n * (r + 1) / nranges;
+    std::copy(scratch[r].begin(), scratch[r].end(), j.begin() + row_start[i0]);
+    for (std::size_t i = i0; i < i1; ++i)
+      for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
+        i_of[k] = static_cast<std::uint32_t>(i);
+        keys[k] = ContactHistory::key(static_cast<std::uint32_t>(i), j[k]);
+      }
   }
   // Transpose (grain partners only), in increasing pair index: a fixed summation order.
   rev_start.assign(n + 1, 0);
