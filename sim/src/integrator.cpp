@@ -297,7 +297,7 @@ class SimulationImpl final : public Simulation {
     // The SIMD gather pays where rows are long (dense piles); with few pairs per grain (a falling gas) it costs
     // more than the scalar one (same results). Without the audit: decided on the active list (build_active).
     use_gather_ = Audit && gather_ && m >= 2 * n_;
-    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, nullptr, 0, par_);
+    if (use_gather_) pairs::gather_list(nl_, n_, gather_list_, gather_start_, par_);
     active_stale_ = true;
     if constexpr (Audit) fn_.assign(m, 0.0);
     if constexpr (Audit) {
@@ -681,7 +681,7 @@ class SimulationImpl final : public Simulation {
   GrainArray force_ = grain_array(grain_slot::force), torque_ = grain_array(grain_slot::torque);
   // Per pair (with the audit) or per active-list position: forces and torque (gathered per grain), and f_n.
   std::vector<pairs::PairForce<Frictional, Audit>> out_;
-  std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list)
+  std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list, _active)
   std::vector<std::uint32_t> scratch_;                    // pairs::gather_list_active's cursors
   // Dissipative parts for the energy audit, gathered per grain (empty without the audit).
   std::vector<Vec3> fdn_grain_, ftan_grain_;

@@ -207,17 +207,15 @@ struct GatherArgs {
 
 // The order of scalar_gather as one flat list, for the SIMD gather (one loop without data-dependent branches): for
 // each grain its own row, then its transposed list; entry = pair k | kRev (subtracted) | kLast (the grain's last
-// entry). A grain without pairs gets one entry for the zero record m. Rebuilt with the neighbour list. With
-// `record_of` (the active list), entries name records, and pairs without one (record_of[k] = zero, the zero record)
-// are left out: leaving a zero out of a sum changes no bit of it (the running sum starts at +0 and so is never −0,
-// and x + (±0) = x for x ≠ −0).
+// entry). A grain without pairs gets one entry for the zero record m. Rebuilt with the neighbour list (the audited
+// variant, records by pair).
 constexpr std::uint32_t kRev = 1u << 30, kLast = 1u << 31, kPairOf = kRev - 1;
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
-                 std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of = nullptr,
-                 std::uint32_t zero = 0, bool parallel = false);
-// The same list as gather_list(nl, n, …, record_of, na) for the active list (records 0 … na−1 in pair order, pair p
-// between i[p] and j[p]; record na is the zero record), built from the na listed pairs alone: counting sort by grain
-// instead of two passes over the whole neighbour list. `own` is scratch.
+                 std::vector<std::uint32_t>& list_start, bool parallel = false);
+// The same order for the active list (no audit): entries name its records 0 … na−1 (in pair order, pair p between
+// i[p] and j[p]), the zero record is na, and the neighbour-list pairs outside the list are left out: leaving a zero
+// out of a sum changes no bit of it (the running sum starts at +0 and so is never −0, and x + (±0) = x for
+// x ≠ −0). A counting sort by grain over the na listed pairs; `own` is scratch.
 void gather_list_active(const std::uint32_t* i, const std::uint32_t* j, std::uint32_t na, std::size_t n,
                         std::vector<std::uint32_t>& list, std::vector<std::uint32_t>& list_start,
                         std::vector<std::uint32_t>& own);

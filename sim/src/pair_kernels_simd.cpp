@@ -363,21 +363,16 @@ template HookeKernel<false, false> hooke_kernel<false, false>(SimdPath);
 template HookeKernel<true, false> hooke_kernel<true, false>(SimdPath);
 
 void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_t>& list,
-                 std::vector<std::uint32_t>& list_start, const std::uint32_t* record_of, std::uint32_t zero,
-                 bool parallel) {
+                 std::vector<std::uint32_t>& list_start, bool parallel) {
   if (nl.size() >= kRev) throw std::length_error("gather_list: more than 2^30 pairs");
   const auto m = static_cast<std::uint32_t>(nl.size());
-  auto record = [&](std::uint32_t k) { return record_of ? record_of[k] : k; };
-  auto listed = [&](std::uint32_t k) { return !record_of || record_of[k] != zero; };
   // Entries per grain (at least one: the zero record), their offsets, then the entries: the same list whatever the
   // thread count.
   list_start.resize(n + 1);
   list_start[0] = 0;
 #pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t c = 0;
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) c += listed(k);
-    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q) c += listed(nl.rev_pair[q]);
+    const std::uint32_t c = (nl.row_start[i + 1] - nl.row_start[i]) + (nl.rev_start[i + 1] - nl.rev_start[i]);
     list_start[i + 1] = std::max(c, 1u);
   }
   for (std::size_t i = 0; i < n; ++i) list_start[i + 1] += list_start[i];
@@ -385,11 +380,9 @@ void gather_list(const NeighborList& nl, std::size_t n, std::vector<std::uint32_
 #pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t e = list_start[i];
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
-      if (listed(k)) list[e++] = record(k);
-    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q)
-      if (listed(nl.rev_pair[q])) list[e++] = record(nl.rev_pair[q]) | kRev;
-    if (e == list_start[i]) list[e++] = record_of ? zero : m;  // the zero record
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) list[e++] = k;
+    for (std::uint32_t q = nl.rev_start[i]; q < nl.rev_start[i + 1]; ++q) list[e++] = nl.rev_pair[q] | kRev;
+    if (e == list_start[i]) list[e++] = m;  // the zero record
     list[e - 1] |= kLast;
   }
 }
