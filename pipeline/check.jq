@@ -18,6 +18,11 @@ def pt($s; $x): first($B.points[] | select(.series == $s and (.x - ($x|num) | fa
 def fitof($s; $k; $o): first($B.fits[] | select(.series == $s and .kind == $k and .opts == $o)) // null;
 def runs_of(pts): [pts[]? | .runs[]?] | unique_by(.sha);
 
+# a chi2-profile interval of the Eq. 7 exponent as text ("[lo, hi]", "below hi", "[lo, hi or more")
+def interval_text($iv):
+  (if $iv.lo_at_grid_edge then "below " else "[\($iv.alpha_n_lo | sig3), " end) + "\($iv.alpha_n_hi | sig3)"
+  + (if $iv.hi_at_grid_edge then " or more" else "" end) + (if $iv.lo_at_grid_edge then "" else "]" end);
+
 def missing($why; $runs): {verdict: "MISSING", detail: $why, runs: $runs};
 
 # moments of a P(z) histogram with linearly propagated errors
@@ -127,9 +132,7 @@ def evaluate($t):
       else $f.fit.interval as $iv | $t.published as $ref
         | {measured: $f.fit.parameters[$s.param], err: null,
            verdict: (if $ref >= $iv.alpha_n_lo and $ref <= $iv.alpha_n_hi then "PASS" else "FAIL" end),
-           detail: ("\($k) sigma profile interval of \($s.param): "
-             + (if $iv.lo_at_grid_edge then "below " else "[\($iv.alpha_n_lo | sig3), " end) + "\($iv.alpha_n_hi | sig3)"
-             + (if $iv.hi_at_grid_edge then " or more" else "" end) + (if $iv.lo_at_grid_edge then "" else "]" end)
+           detail: ("\($k) sigma profile interval of \($s.param): " + interval_text($iv)
              + " (best \($f.fit.parameters[$s.param] | sig3), chi2/dof \($f.fit.chi2_dof | sig3)); free fit: "
              + (if $free == null or $free.fit == null then "not made"
                 elif $free.fit.error != null then "did not converge"
@@ -191,9 +194,7 @@ def evaluate($t):
         | ((if $iv.lo_at_grid_edge then -1e300 else $iv.alpha_n_lo end) <= $c + $k * $ce
            and (if $iv.hi_at_grid_edge then 1e300 else $iv.alpha_n_hi end) >= $c - $k * $ce) as $overlap
         | {measured: $f.fit.parameters.alpha_n, err: null, verdict: (if $overlap then "FAIL" else "PASS" end),
-           detail: ("\($k) sigma profile interval of alpha_n: "
-             + (if $iv.lo_at_grid_edge then "below " else "[\($iv.alpha_n_lo | sig3), " end) + "\($iv.alpha_n_hi | sig3)"
-             + (if $iv.hi_at_grid_edge then " or more" else "" end) + (if $iv.lo_at_grid_edge then "" else "]" end)
+           detail: ("\($k) sigma profile interval of alpha_n: " + interval_text($iv)
              + " (best \($f.fit.parameters.alpha_n | sig3)); 1 - alpha = \($c | sig3) ± \($ce | sig3) (\($s.rdf_series) x = \($s.rdf_x)): "
              + (if $overlap then "inside or touching" else "outside" end)),
            runs: $runs}

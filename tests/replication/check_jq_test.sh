@@ -25,31 +25,31 @@ point() {  # point X ALPHA ERR  (ALPHA = null: no fit)
     echo "{\"series\": \"kn\", \"x\": $1, \"runs\": [], \"measure\": {}, \"rdf\": {\"parameters\": {\"alpha\": $2}, \"errors\": {\"alpha\": $3}}}"
   fi
 }
-grade() {  # grade ID POINT... -> verdict
-  local id=$1
-  shift
-  { echo '{"points": ['; local sep=""; for p in "$@"; do echo "$sep$p"; sep=","; done; echo '], "fits": []}'; } >"$tmp/b.json"
+grade() {  # grade ID POINTS_JSON [FITS_JSON] -> "VERDICT MEASURED" of target ID in $tmp/targets.json
+  echo "{\"points\": [$2], \"fits\": [${3:-}]}" >"$tmp/b.json"
   jq -n --slurpfile T0 "$tmp/targets.json" --slurpfile B0 "$tmp/b.json" --arg P p -f "$ROOT/pipeline/check.jq" \
-    | jq -r --arg id "$id" '.[] | select(.id == $id) | .verdict'
+    | jq -r --arg id "$1" '.[] | select(.id == $id) | .verdict + " " + (.measured | tostring)'
 }
+verdict() { grade "$@" | cut -d' ' -f1; }
+joined() { local IFS=,; echo "$*"; }  # joined JSON... -> one comma-separated list
 fail=0
 expect() {  # expect WANT GOT WHAT
   if [ "$1" = "$2" ]; then echo "ok   $3: $2"; else echo "FAIL $3: expected $1, got $2"; fail=1; fi
 }
 # all three within 0.10 of 0.52; the soft point (x < xmin) far off is not part of the claim
-expect PASS "$(grade t_abs "$(point 2e4 0.20 0.03)" "$(point 2e5 0.45 0.03)" "$(point 6e5 0.61 0.03)" "$(point 2e6 0.55 0.03)")" \
+expect PASS "$(verdict t_abs "$(joined "$(point 2e4 0.20 0.03)" "$(point 2e5 0.45 0.03)" "$(point 6e5 0.61 0.03)" "$(point 2e6 0.55 0.03)")")" \
   "every point within 0.10"
 # one point 0.101 off
-expect FAIL "$(grade t_abs "$(point 2e5 0.52 0.03)" "$(point 6e5 0.621 0.03)" "$(point 2e6 0.55 0.03)")" \
+expect FAIL "$(verdict t_abs "$(joined "$(point 2e5 0.52 0.03)" "$(point 6e5 0.621 0.03)" "$(point 2e6 0.55 0.03)")")" \
   "one point 0.101 off"
 # a missing fit at one k_n
-expect MISSING "$(grade t_abs "$(point 2e5 0.52 0.03)" "$(point 6e5 null 0)" "$(point 2e6 0.55 0.03)")" \
+expect MISSING "$(verdict t_abs "$(joined "$(point 2e5 0.52 0.03)" "$(point 6e5 null 0)" "$(point 2e6 0.55 0.03)")")" \
   "one fit missing"
 # fewer than two points at or above xmin
-expect MISSING "$(grade t_abs "$(point 2e4 0.52 0.03)" "$(point 2e5 0.52 0.03)")" "one point above xmin"
+expect MISSING "$(verdict t_abs "$(joined "$(point 2e4 0.52 0.03)" "$(point 2e5 0.52 0.03)")")" "one point above xmin"
 # 2 sigma with each point's own error: 0.60 ± 0.05 passes (0.08 <= 0.10), 0.60 ± 0.03 fails (0.08 > 0.06)
-expect PASS "$(grade t_sigma "$(point 2e5 0.60 0.05)" "$(point 2e6 0.50 0.02)")" "2 sigma, wide bar"
-expect FAIL "$(grade t_sigma "$(point 2e5 0.60 0.03)" "$(point 2e6 0.50 0.02)")" "2 sigma, narrow bar"
+expect PASS "$(verdict t_sigma "$(joined "$(point 2e5 0.60 0.05)" "$(point 2e6 0.50 0.02)")")" "2 sigma, wide bar"
+expect FAIL "$(verdict t_sigma "$(joined "$(point 2e5 0.60 0.03)" "$(point 2e6 0.50 0.02)")")" "2 sigma, narrow bar"
 
 # ---- plateau_differs, eq8_fails, z_phii_limit --------------------------------------------------------------------
 cat >"$tmp/targets.json" <<'EOF2'
@@ -64,16 +64,11 @@ EOF2
 zpt() {  # zpt SERIES X Z ZERR
   echo "{\"series\": \"$1\", \"x\": $2, \"runs\": [], \"measure\": {\"z\": $3, \"z_err\": $4}, \"rdf\": null}"
 }
-grade2() {  # grade2 ID POINTS_JSON FITS_JSON -> verdict
-  echo "{\"points\": [$2], \"fits\": [$3]}" >"$tmp/b.json"
-  jq -n --slurpfile T0 "$tmp/targets.json" --slurpfile B0 "$tmp/b.json" --arg P p -f "$ROOT/pipeline/check.jq" \
-    | jq -r --arg id "$1" '.[] | select(.id == $id) | .verdict + " " + (.measured | tostring)'
-}
 # levels 4.80 ± 0.01/sqrt(2) and 4.70 ± 0.01/sqrt(2) (x = 0.5 ignored): 0.10 apart = 10 sigma; 4.80 vs 4.79: 1 sigma
 # (a point at x = 0.5 < xmin far off must not count)
-expect PASS "$(grade2 t_diff "$(zpt a 0.5 5.5 0.01),$(zpt a 1 4.8 0.01),$(zpt a 10 4.8 0.01),$(zpt b 1 4.7 0.01),$(zpt b 10 4.7 0.01)" "" | cut -d' ' -f1)" \
+expect PASS "$(verdict t_diff "$(zpt a 0.5 5.5 0.01),$(zpt a 1 4.8 0.01),$(zpt a 10 4.8 0.01),$(zpt b 1 4.7 0.01),$(zpt b 10 4.7 0.01)" "")" \
   "levels 10 sigma apart"
-expect FAIL "$(grade2 t_diff "$(zpt a 0.5 6.0 0.01),$(zpt a 1 4.8 0.01),$(zpt a 10 4.8 0.01),$(zpt b 1 4.79 0.01),$(zpt b 10 4.79 0.01)" "" | cut -d' ' -f1)" \
+expect FAIL "$(verdict t_diff "$(zpt a 0.5 6.0 0.01),$(zpt a 1 4.8 0.01),$(zpt a 10 4.8 0.01),$(zpt b 1 4.79 0.01),$(zpt b 10 4.79 0.01)" "")" \
   "levels 1 sigma apart"
 rdf() { echo "{\"series\": \"mu\", \"x\": 0.5, \"runs\": [], \"measure\": {}, \"rdf\": {\"parameters\": {\"alpha\": $1}, \"errors\": {\"alpha\": $2}}}"; }
 prof() {  # prof LO HI LO_EDGE HI_EDGE
@@ -81,9 +76,9 @@ prof() {  # prof LO HI LO_EDGE HI_EDGE
 }
 # 1 - alpha = 0.40 ± 0.02: [0.30, 0.35] vs 0.36 .. 0.44 do not overlap: PASS; [0.30, 0.37] overlaps: FAIL;
 # an interval open below (lo at the grid edge; its nominal lo 0.45 must be ignored) up to 0.79 contains it: FAIL
-expect PASS "$(grade2 t_eq8f "$(rdf 0.60 0.02)" "$(prof 0.30 0.35 false false)" | cut -d' ' -f1)" "Eq. 8 violated"
-expect FAIL "$(grade2 t_eq8f "$(rdf 0.60 0.02)" "$(prof 0.30 0.37 false false)" | cut -d' ' -f1)" "intervals touch"
-expect FAIL "$(grade2 t_eq8f "$(rdf 0.60 0.02)" "$(prof 0.45 0.79 true false)" | cut -d' ' -f1)" "open interval"
+expect PASS "$(verdict t_eq8f "$(rdf 0.60 0.02)" "$(prof 0.30 0.35 false false)")" "Eq. 8 violated"
+expect FAIL "$(verdict t_eq8f "$(rdf 0.60 0.02)" "$(prof 0.30 0.37 false false)")" "intervals touch"
+expect FAIL "$(verdict t_eq8f "$(rdf 0.60 0.02)" "$(prof 0.45 0.79 true false)")" "open interval"
 # z = 5 - 2 phi_i exactly; Eq. 9 fit A = 0.5, B = 0, C = 1 puts phi_i = phi_f at 0.5, so z there = 4.0 (FAIL at
 # bound 4); with z = 5.2 - 2 phi_i it is 4.2 with a tiny error (PASS)
 e9() { echo "{\"series\": \"phii\", \"kind\": \"phi-initial\", \"opts\": \"\", \"fit\": {\"parameters\": {\"A\": 0.5, \"B\": 0, \"C\": 1}}}"; }
@@ -91,8 +86,8 @@ lin() {  # lin C: points of z = C - 2 phi_i at phi_i = 0.02, 0.13, 0.3
   local c=$1 x sep=""
   for x in 0.02 0.13 0.3; do printf '%s%s' "$sep" "$(zpt phii $x "$(awk -v c="$c" -v x="$x" 'BEGIN { printf "%.12g", c - 2 * x }')" 0.001)"; sep=","; done
 }
-expect FAIL "$(grade2 t_lim "$(lin 5)" "$(e9)" | cut -d' ' -f1)" "limit exactly at 4"
-got=$(grade2 t_lim "$(lin 5.2)" "$(e9)")
+expect FAIL "$(verdict t_lim "$(lin 5)" "$(e9)")" "limit exactly at 4"
+got=$(grade t_lim "$(lin 5.2)" "$(e9)")
 expect PASS "${got%% *}" "limit at 4.2"
 expect 4.2 "$(printf '%.6f' "${got#* }" | sed 's/0*$//')" "limit value"
 exit $fail
