@@ -17,7 +17,8 @@
 //       the final positions must agree with those stored to within --tol d (minimum image in x, y).
 //
 // Model and parameters (identical for both programs): Hooke, k_n = 2e5 mg/d, k_t = 2/7 k_n, ε = 0.88
-// (γ_n by Eqs. 4-5 with m_eff = m/2, γ_t = γ_n/2), μ = 0.5, δt = 1e-4 √(d/g) exactly
+// (γ_n by Eqs. 4-5 with m_eff = m/2, γ_t = γ_n/2), μ = 0.5 (μ = 0 for the frictionless workload relax20k, which
+// our simulator runs as its frictionless variant and LAMMPS as the same pair style with xmu = 0), δt = 1e-4 √(d/g) exactly
 // (run.dt_factor = 1e-4·√(2e5)), skin 0.1 d, g = 1, bed spheres frozen (m_eff = m against the bed in both).
 // Both programs start from the same positions, velocities and spins with zero tangential history.
 #include <hdf5.h>
@@ -63,7 +64,7 @@ int prep_version(const std::string& path) { return path.find("dense200k") != std
 
 // ---------------------------------------------------------------------------------------------------------
 // The model, as a Scene (the only place the parameters are set).
-dem::Scene bench_scene(std::int64_t n, double lx, double ly) {
+dem::Scene bench_scene(std::int64_t n, double lx, double ly, double mu = 0.5) {
   dem::Scene s;
   s.n = n;
   s.cell_x = lx;
@@ -74,7 +75,7 @@ dem::Scene bench_scene(std::int64_t n, double lx, double ly) {
   s.restitution = 0.88;
   s.gamma_n.reset();
   s.gamma_t_over_gamma_n = 0.5;
-  s.mu = 0.5;
+  s.mu = mu;
   s.dt_factor = kDt * std::sqrt(s.kn);  // δt = dt_factor·√(m/k_n) = 1e-4
   s.skin = 0.1;
   s.max_overlap = 0.05;
@@ -92,10 +93,11 @@ std::string pair_kernel_in_use() {
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// Workload files: a small HDF5 layout of our own (attributes lx, ly, n; datasets pos, vel, omega [N][3],
-// bed [Nb][3]; the reference file adds final_pos [N][3] and attribute steps).
+// Workload files: a small HDF5 layout of our own (attributes lx, ly, n, mu (absent: 0.5); datasets pos, vel,
+// omega [N][3] (empty for μ = 0), bed [Nb][3]; the reference file adds final_pos [N][3] and attribute steps).
 struct Workload {
   dem::State state;
+  double mu = 0.5;  // the model's friction coefficient for this workload
   std::vector<Vec3> final_pos;  // reference only
   std::int64_t ref_steps = 0;
   std::map<std::string, std::string> notes;
@@ -156,6 +158,7 @@ void save_workload(const std::string& path, const Workload& w) {
   h5_attr_double(f, "lx", s.box.lx);
   h5_attr_double(f, "ly", s.box.ly);
   h5_attr_double(f, "n", static_cast<double>(s.n));
+  h5_attr_double(f, "mu", w.mu);
   h5_attr_double(f, "prep_version", prep_version(path));
   for (const auto& [k, v] : w.notes) h5_attr_string(f, k.c_str(), v);
   h5_write_vec3(f, "pos", s.pos);
@@ -184,6 +187,7 @@ Workload load_workload(const std::string& path) {
   dem::assign_from(s.omega, h5_read_vec3(f, "omega"));
   s.bed = h5_read_vec3(f, "bed");
   s.n = static_cast<std::int64_t>(s.pos.size());
+  if (H5Aexists(f, "mu") > 0) w.mu = h5_read_attr_double(f, "mu");
   if (H5Lexists(f, "final_pos", H5P_DEFAULT) > 0) {
     w.final_pos = h5_read_vec3(f, "final_pos");
     w.ref_steps = static_cast<std::int64_t>(h5_read_attr_double(f, "steps"));
@@ -229,12 +233,19 @@ void wrap_xy(dem::State& s) {
 // Dilute stage: the N = 20000 gas at φ_i = 0.13 (20 × 20, height 201 d) with every grain given
 // v = −5 ẑ (free fall for t = 5 √(d/g), mid-fall of a real run): the bottom layer hits the bed during the
 // measurement and the list is rebuilt every ~100 steps, as in the falling stage.
+// Relaxing frictionless pile (μ = 0): the paper's start, the N = 20000 gas at φ_i = 0.13 (height 201 d) at rest,
+// settled like the dense piles but with μ = 0, and stopped once the mean KE per grain falls below 0.15 mgd: the
+// long middle stage of a frictionless run, after the bulk has landed, where the last grains of the tall column
+// arrive fast and bounce on the surface (ε = 0.88) and the neighbour list is rebuilt every few tens of steps.
+// (The paper-size μ = 0 run of the full profile passes KE/grain 0.15 at step ~2.1·10⁵, then stays near 0.12 for
+// more than 4·10⁴ steps; it reaches ke_stop after 3.65·10⁶.)
 struct Spec {
   std::string name;
   std::string what;
   std::int64_t n;
   double cell;
   std::int64_t steps;  // per repetition (before --steps-scale)
+  double mu = 0.5;
 };
 
 std::vector<Spec> specs() {
@@ -244,17 +255,21 @@ std::vector<Spec> specs() {
       {"dense2k", "(c) dense pile, N = 2000, 6.32 x 6.32", 2000, 20.0 * std::sqrt(0.1), 10000},
       {"dense200k", "(c) dense pile, N = 200000, 63.2 x 63.2 (N = 2000 pile tiled 10 x 10, grains renumbered at random)", 200000,
        20.0 * std::sqrt(10.0), 200},
+      {"relax20k", "(d) relaxing frictionless pile, N = 20000, 20 x 20, mu = 0, from phi_i = 0.13 at KE/grain 0.15 (the stage after the fall)",
+       20000, 20.0, 2000, 0.0},
   };
 }
 
-dem::State settle_pile(std::int64_t n, double cell, int threads) {
-  dem::Scene prep = bench_scene(n, cell, cell);
-  prep.phi_initial = 0.35;
+// Settles until the mean KE per grain is below ke_target after landing (and past 10000 steps) or 150 000 steps.
+dem::State settle_pile(std::int64_t n, double cell, int threads, double mu = 0.5, double ke_target = 1e-4,
+                       double phi_initial = 0.35) {
+  dem::Scene prep = bench_scene(n, cell, cell, mu);
+  prep.phi_initial = phi_initial;
   prep.seed = 1;
   prep.dt_factor = 0.2;
   dem::validate(prep);
   dem::State init = dem::make_initial_state(prep);
-  if (init.omega.size() != init.pos.size()) init.omega.assign(init.pos.size(), Vec3{});
+  if (mu > 0 && init.omega.size() != init.pos.size()) init.omega.assign(init.pos.size(), Vec3{});
   omp_set_num_threads(threads);
   auto sim = dem::make_simulation(prep, std::move(init));
   const auto t0 = std::chrono::steady_clock::now();
@@ -271,7 +286,7 @@ dem::State settle_pile(std::int64_t n, double cell, int threads) {
                    static_cast<long long>(n), static_cast<long long>(k + 1), ke,
                    static_cast<long long>(sim->contact_count()),
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    if (landed && ke < 1e-4 && k > 10000) break;
+    if (landed && ke < ke_target && k > 10000) break;
   }
   dem::State s = sim->state();
   s.history = dem::ContactHistory{};
@@ -363,15 +378,15 @@ void write_lammps_input(const std::string& path) {
   const auto cp = sc.contact_params();
   std::ofstream o(path);
   char buf[256];
-  o << "# Silbert et al. model in LAMMPS (written by bench_settle). Variables: data, steps, newton, tmax.\n"
+  o << "# Silbert et al. model in LAMMPS (written by bench_settle). Variables: data, steps, newton, tmax, xmu.\n"
        "units lj\natom_style sphere\ndimension 3\nboundary p p m\nnewton ${newton}\ncomm_modify vel yes\n"
        "read_data ${data}\n"
        "group grains type 1\ngroup bed type 2\n"
        "neighbor 0.1 bin\nneigh_modify delay 0 every 1 check yes exclude type 2 2\n";
   // pair_style gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag;  F_n = k_n δ − m_eff γ_n v_n,
   // F_t = −(k_t Δs_t + m_eff γ_t v_t) capped at μ|F_n|; m_eff = m_i m_j/(m_i+m_j), = m against a frozen sphere.
-  std::snprintf(buf, sizeof buf, "pair_style gran/hooke/history %.17g %.17g %.17g %.17g %.17g 1\n", cp.kn, cp.kt,
-                cp.gamma_n, cp.gamma_t, cp.mu);
+  std::snprintf(buf, sizeof buf, "pair_style gran/hooke/history %.17g %.17g %.17g %.17g ${xmu} 1\n", cp.kn, cp.kt,
+                cp.gamma_n, cp.gamma_t);
   o << buf << "pair_coeff * *\n";
   std::snprintf(buf, sizeof buf, "timestep %.17g\n", kDt);
   o << buf
@@ -391,12 +406,15 @@ void prepare(const std::string& work, int threads) {
     if (!workload_current(path)) {
       Workload w;
       w.notes["recipe"] = sp.what;
+      w.mu = sp.mu;
       if (sp.name == "dilute20k") {
         w.state = dilute_gas(sp.n, sp.cell);
       } else if (sp.name == "dense200k") {
         const std::string base = workload_path(work, "dense2k");
         if (!workload_current(base)) throw std::runtime_error("dense2k must be prepared before dense200k");
         w.state = tile(load_workload(base).state, 10);
+      } else if (sp.name == "relax20k") {
+        w.state = settle_pile(sp.n, sp.cell, threads, sp.mu, 0.15, 0.13);
       } else {
         w.state = settle_pile(sp.n, sp.cell, threads);
       }
@@ -409,7 +427,7 @@ void prepare(const std::string& work, int threads) {
       write_lammps_data(data, load_workload(path).state, sp.what);
   };
   // dense2k before dense200k (tiled from it).
-  for (const auto& name : {"dense2k", "dense20k", "dilute20k", "dense200k"})
+  for (const auto& name : {"dense2k", "dense20k", "dilute20k", "dense200k", "relax20k"})
     for (const auto& sp : all)
       if (sp.name == name) ensure(sp);
 }
@@ -425,7 +443,7 @@ long max_rss_kb() {
 int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin) {
   omp_set_num_threads(threads);
   Workload w = load_workload(file);
-  dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly);
+  dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly, w.mu);
   sc.energy_audit = audit;
   dem::SimOptions options;
   if (active_skin >= 0) options.active_skin = active_skin;
@@ -692,6 +710,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         auto r = run_child({mpirun, "--allow-run-as-root", "--bind-to", "none", "-np", std::to_string(p), lmp, "-in",
                             work + "/lammps/in.bench", "-var", "data", data, "-var", "steps", std::to_string(row.steps),
                             "-var", "newton", newton, "-var", "tmax", std::to_string(static_cast<int>(max_wall)),
+                            "-var", "xmu", fmt("%.17g", sp.mu),
                             "-log", "none", "-echo", "none"},
                            log, {}, p == 1 ? cpu_of(rep) : -1);
         auto kv = parse_lammps(r.out);
@@ -794,8 +813,9 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       const double o2p = med(r.ours2p, "pss"), n2 = med(r.ours2n, "pss");
       g << "- dense stage, ours 1 -> 2 threads = " << fmt("%.2f", o2 / o1) << " x default, " << fmt("%.2f", o2p / o1)
         << " x with OMP_WAIT_POLICY=passive, " << fmt("%.2f", n2 / n1)
-        << " x without the energy audit (goal >= 1.8): " << (std::max({o2 / o1, o2p / o1, n2 / n1}) >= 1.8 ? "met" : "NOT met")
-        << "\n";
+        << " x without the energy audit (goal >= 1.8): " << (n2 / n1 >= 1.8 ? "met" : "NOT met")
+        << " without the audit (the variant the figure profiles run), " << (o2 / o1 >= 1.8 ? "met" : "NOT met")
+        << " with it\n";
       // The figure profiles run without the audit (pipeline/profiles/*.profile), so the paper run's rate is the
       // best of all variants.
       const double best = std::max({o1, o2, o2p, n1, n2});
@@ -851,7 +871,8 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       << "## Workloads (same files for both programs)\n\n";
     for (const auto& sp : specs()) o << "- `" << sp.name << "`: " << sp.what << "\n";
     o << "\nRecipes: see the comment above `struct Spec` in bench/bench_settle.cpp. Model: Hooke, k_n = 2e5, "
-         "k_t = 2/7 k_n, e = 0.88 (gamma_n from Eqs. 4-5 with m_eff = m/2; gamma_t = gamma_n/2), mu = 0.5, "
+         "k_t = 2/7 k_n, e = 0.88 (gamma_n from Eqs. 4-5 with m_eff = m/2; gamma_t = gamma_n/2), mu = 0.5 "
+         "(relax20k: mu = 0, our frictionless variant, LAMMPS's xmu = 0), "
          "dt = 1e-4, skin 0.1, bed frozen (LAMMPS: `fix freeze`, which makes m_eff = m against the bed, as here). "
          "Both start from the same positions, velocities and spins with zero tangential history.\n"
       << kCaveats;
@@ -921,7 +942,7 @@ void usage() {
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
       "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
-      "workloads: dense20k dilute20k dense2k dense200k");
+      "workloads: dense20k dilute20k dense2k dense200k relax20k");
 }
 
 }  // namespace

@@ -125,12 +125,17 @@ class SimulationImpl final : public Simulation {
     // The skipped neighbour-list test is done exactly once the active list's bound no longer holds (bit 1).
     if (skip_nl_test && (moved & 2) && nl_.needs_rebuild(s_, skin_)) moved |= 1;
     timing_.nl_tests_skipped += skip_nl_test;
-    if (timed) t1 = clock::now();
+    // Step 3 is timed whenever it builds a list (rare, and too uneven for 1-in-16 sampling: a relaxing pile
+    // rebuilds every few tens of steps), and its checks are negligible when it builds none.
+    bool builds = (moved & 1) != 0;
+    if constexpr (!Audit) builds = builds || (moved & 2) || active_stale_;
+    if (timed || builds) t1 = clock::now();
     // 3. neighbour list, and without the audit the active list
     if (moved & 1) rebuild();
     if constexpr (!Audit)
       if ((moved & 2) || active_stale_) build_active();
-    if (timed) t2 = clock::now();
+    if (timed || builds) t2 = clock::now();
+    if (builds) timing_.neighbor += std::chrono::duration<double>(t2 - t1).count();
     // 4. forces (without the audit, with the SIMD gather: and step 5 block by block, see compute_forces)
     const bool kicked = compute_forces(true, Audit ? nullptr : &ga);
     if (timed) t3 = clock::now();
@@ -147,7 +152,6 @@ class SimulationImpl final : public Simulation {
     if (timed) {
       const auto t4 = clock::now();
       timing_.integration += 16 * std::chrono::duration<double>((t1 - t0) + (t4 - t3)).count();
-      timing_.neighbor += 16 * std::chrono::duration<double>(t2 - t1).count();
       timing_.forces += 16 * std::chrono::duration<double>(t3 - t2).count();
     }
     ++timing_.steps;

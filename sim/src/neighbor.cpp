@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace dem {
@@ -63,7 +64,27 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t a = 0; a < n + nb; ++a) members[fill[cell_idx[a]]++] = static_cast<std::uint32_t>(a);
   }
-  // Unique neighbour offsets per dimension (a dimension with < 3 cells must not visit a cell twice).
+  // The spheres' positions in member order, so that the search reads its candidates contiguously.
+  std::vector<Vec3> mpos(n + nb);
+  for (std::size_t m = 0; m < n + nb; ++m) {
+    const std::uint32_t a = members[m];
+    mpos[m] = a < n ? s.pos[a] : s.bed[a - n];
+  }
+  // Neighbour cells in x as runs of consecutive cells of one (y, z) row, whose members are contiguous in
+  // `members`: [cx − 1, cx + 1] inside the row, split in two at a periodic edge, the whole row when nx < 3 (a
+  // dimension with < 3 cells must not visit a cell twice). Two runs at most per cx.
+  struct Run {
+    int lo, hi;  // cells lo … hi
+  };
+  std::vector<std::array<Run, 2>> xruns(nx);
+  std::vector<int> nxruns(nx);
+  for (int cx = 0; cx < nx; ++cx) {
+    if (nx < 3) xruns[cx] = {Run{0, nx - 1}, Run{}}, nxruns[cx] = 1;
+    else if (cx == 0) xruns[cx] = {Run{0, 1}, Run{nx - 1, nx - 1}}, nxruns[cx] = 2;
+    else if (cx == nx - 1) xruns[cx] = {Run{0, 0}, Run{nx - 2, nx - 1}}, nxruns[cx] = 2;
+    else xruns[cx] = {Run{cx - 1, cx + 1}, Run{}}, nxruns[cx] = 1;
+  }
+  // Unique neighbour offsets in y (periodic) and z (not).
   auto offsets = [](int ncells, bool periodic) {
     std::vector<int> o;
     if (!periodic || ncells >= 3) return std::vector<int>{-1, 0, 1};
@@ -73,47 +94,58 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
     }
     return o;
   };
-  const auto ox = offsets(nx, true), oy = offsets(ny, true), oz = offsets(nz, false);
+  const auto oy = offsets(ny, true), oz = offsets(nz, false);
   const double rc2 = cutoff * cutoff;
 
   // Rows, each sorted by j, built by contiguous ranges of grains into one reused buffer per range (no allocation
-  // once the buffers have grown), then copied into place after a prefix sum of the row lengths: the list does not
-  // depend on the number of ranges or threads.
+  // once the buffers have grown; a buffer's size is its capacity, `used` its filled part), then copied into place
+  // after a prefix sum of the row lengths: the list does not depend on the number of ranges or threads.
   const bool par = n >= 1024;
   const std::size_t nranges = par ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : 1;
   if (scratch.size() < nranges) scratch.resize(nranges);
+  std::vector<std::size_t> used(nranges, 0);
   row_start.assign(n + 1, 0);
 #pragma omp parallel for schedule(static, 1) if (par)
   for (std::size_t r = 0; r < nranges; ++r) {
     auto& buf = scratch[r];
-    buf.clear();
+    std::size_t len = 0;
     for (std::size_t i = n * r / nranges; i < n * (r + 1) / nranges; ++i) {
-      const std::size_t before = buf.size();
+      const std::size_t before = len;
       const Vec3 pi = s.pos[i];
       const std::size_t c = cell_idx[i];
       const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny),
                 cz = static_cast<int>(c / (static_cast<std::size_t>(nx) * ny));
+      const auto& runs = xruns[cx];
+      const auto ui = static_cast<std::uint32_t>(i);
       for (int dz : oz) {
         const int z = cz + dz;
         if (z < 0 || z >= nz) continue;
         for (int dy : oy) {
-          const int y = ((cy + dy) % ny + ny) % ny;
-          for (int dx : ox) {
-            const int x = ((cx + dx) % nx + nx) % nx;
-            const std::size_t cc = (static_cast<std::size_t>(z) * ny + y) * nx + x;
-            for (std::uint32_t m = cell_start[cc]; m < cell_start[cc + 1]; ++m) {
+          // Periodic wrap by one conditional step (offsets are −1…1, or shifts in [0, n) for n < 3): an integer
+          // division per stencil cell cost about a third of the search.
+          int y = cy + dy;
+          if (y < 0) y += ny;
+          if (y >= ny) y -= ny;
+          const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+          for (int k = 0; k < nxruns[cx]; ++k) {
+            const std::uint32_t m0 = cell_start[row + runs[k].lo], m1 = cell_start[row + runs[k].hi + 1];
+            if (buf.size() < len + (m1 - m0)) buf.resize(std::max<std::size_t>(2 * buf.size(), len + (m1 - m0) + 64));
+            std::uint32_t* const out = buf.data();
+            // Half list: partners a > i only (bed indices are ≥ N > i). Every candidate is written and kept
+            // (len advanced) only when it qualifies: no branch on either test.
+            for (std::uint32_t m = m0; m < m1; ++m) {
               const std::uint32_t a = members[m];
-              if (a <= i) continue;  // half list; bed indices are ≥ N > i
-              const Vec3 pj = a < n ? s.pos[a] : s.bed[a - n];
-              const Vec3 d = min_image(pi - pj, s.box);
-              if (norm2(d) < rc2) buf.push_back(a);
+              const Vec3 d = min_image(pi - mpos[m], s.box);
+              out[len] = a;
+              len += static_cast<std::size_t>((a > ui) & (norm2(d) < rc2));
             }
           }
         }
       }
-      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(before), buf.end());
-      row_start[i + 1] = static_cast<std::uint32_t>(buf.size() - before);
+      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(before), buf.begin() + static_cast<std::ptrdiff_t>(len));
+      row_start[i + 1] = static_cast<std::uint32_t>(len - before);
     }
+    used[r] = len;
   }
   for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
   const std::size_t m = row_start[n];
@@ -123,7 +155,7 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
 #pragma omp parallel for schedule(static, 1) if (par)
   for (std::size_t r = 0; r < nranges; ++r) {
     const std::size_t i0 = n * r / nranges, i1 = n * (r + 1) / nranges;
-    std::copy(scratch[r].begin(), scratch[r].end(), j.begin() + row_start[i0]);
+    std::copy(scratch[r].begin(), scratch[r].begin() + static_cast<std::ptrdiff_t>(used[r]), j.begin() + row_start[i0]);
     for (std::size_t i = i0; i < i1; ++i)
       for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
         i_of[k] = static_cast<std::uint32_t>(i);

@@ -26,7 +26,9 @@ TEST(NeighborList, EqualsBruteForceOnRandomPeriodicConfigurations) {
   struct Geo {
     double lx, ly;
   };
-  for (auto [lx, ly] : {Geo{10, 10}, Geo{2.0, 2.5}, Geo{3.3, 7.1}, Geo{20, 5}}) {
+  // Cells of side ≥ 1.3: 1, 2, 3, 4 and more per side (x runs of one cell, the whole row, and split at a periodic
+  // edge), and 25 × 25 for the threaded search (≥ 1024 grains).
+  for (auto [lx, ly] : {Geo{10, 10}, Geo{2.0, 2.5}, Geo{3.3, 7.1}, Geo{20, 5}, Geo{4.0, 3.9}, Geo{5.3, 1.2}, Geo{25, 25}}) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       State s = random_state(seed, static_cast<std::size_t>(lx * ly * 2), lx, ly, 4.0);
       NeighborList nl;

@@ -87,7 +87,9 @@ struct Carry {
 };
 
 struct StepTiming {
-  double neighbor = 0, forces = 0, integration = 0;  // wall seconds since construction (sampled: 1 step in 16, ×16)
+  // Wall seconds since construction: forces and integration sampled (1 step in 16, ×16); neighbor is the time of
+  // every step that built a list (neighbour or active), timed in full.
+  double neighbor = 0, forces = 0, integration = 0;
   std::int64_t steps = 0;
   std::int64_t active_builds = 0;  // builds of the active list (no-audit variant; integrator.cpp)
   std::int64_t nl_tests_skipped = 0;  // steps whose neighbour-list test the active list's bound made unnecessary

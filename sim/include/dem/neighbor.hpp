@@ -22,7 +22,8 @@ struct NeighborList {
   std::vector<std::uint32_t> rev_pair;
   GrainArray pos_at_build = grain_array(grain_slot::pos_at_build);
   std::int64_t builds = 0;
-  // build()'s row buffers, one per range of grains, kept so that rebuilds allocate nothing (no meaning between builds).
+  // build()'s row buffers, one per range of grains, kept so that rebuilds allocate nothing (no meaning between
+  // builds; their size is their capacity, not the number of entries).
   std::vector<std::vector<std::uint32_t>> scratch;
 
   // Builds the list; with `wrap`, first wraps x, y of the grains into [0, L).
