@@ -70,6 +70,22 @@ def evaluate($t):
            detail: "steps of the \($o | length) runs of \($s.series) x = \($s.x): \($o | map(tostring) | join(", ")); \($s.reason)",
            runs: runs_of($ps)}
       end
+  elif $s.type == "rdf_window_info" then
+    # Reported, not tested: the Eq. 6 exponent of every point of a series in the second window (fit_rdf_wide.json)
+    # next to the default window's; measured = the second window's exponent at x.
+    pts($s.series) as $ps | runs_of($ps) as $runs
+    | def a($f): if $f == null or $f.error != null then "-" else "\($f.parameters.alpha | sig3) ± \($f.errors.alpha // 0 | sig3)" end;
+      def win($f): if $f == null or $f.error != null or $f.range == null then "?" else "\($f.range.min) … \($f.range.max)" end;
+      (first($ps[] | select(.rdf_wide != null and .rdf_wide.error == null)) // null) as $any
+    | if $any == null then missing("no second-window rdf fit in the \($P) plan"; $runs)
+      else (pt($s.series; $s.x)) as $at
+        | {verdict: "INFO",
+           measured: (if $at != null and $at.rdf_wide != null and $at.rdf_wide.error == null then $at.rdf_wide.parameters.alpha else null end),
+           err: (if $at != null and $at.rdf_wide != null and $at.rdf_wide.error == null then $at.rdf_wide.errors.alpha else null end),
+           detail: ("alpha in \(win($any.rdf_wide)) (default window \(win($any.rdf)) in brackets): "
+             + ([$ps[] | "x = \(.x): \(a(.rdf_wide)) (\(a(.rdf)))"] | join(", ")) + "; \($s.reason)"),
+           runs: $runs}
+      end
   elif $tol == null then {verdict: "INFO", detail: "no tolerance for profile \($P)", runs: []}
   elif $s.type == "value" then
     (if ($s.from // "point") == "point" then pt($s.series; $s.x) else null end) as $p

@@ -38,7 +38,7 @@ BUNDLE=$PLAN/bundle.json
   echo '{"profile": "'"$PROFILE"'", "points": ['
   first=1
   while IFS=$'\t' read -r series x key figs shas _; do
-    m=$RUNS/points/$key/measure.json; r=$RUNS/points/$key/fit_rdf.json
+    m=$RUNS/points/$key/measure.json; r=$RUNS/points/$key/fit_rdf.json; w=$RUNS/points/$key/fit_rdf_wide.json
     runs="["; sep=""
     for s in ${shas//,/ }; do
       j=$RUNS/$s/run.json
@@ -55,7 +55,8 @@ BUNDLE=$PLAN/bundle.json
     first=0
     jq -cn --arg series "$series" --arg x "$x" --arg key "$key" --arg figs "$figs" --argjson runs "$runs" \
       --slurpfile m <( [ -s "$m" ] && cat "$m" || echo null ) --slurpfile r <( [ -s "$r" ] && cat "$r" || echo null ) \
-      '{series: $series, x: ($x | tonumber), key: $key, figs: $figs, runs: $runs, measure: $m[0], rdf: $r[0]}'
+      --slurpfile w <( [ -s "$w" ] && cat "$w" || echo null ) \
+      '{series: $series, x: ($x | tonumber), key: $key, figs: $figs, runs: $runs, measure: $m[0], rdf: $r[0], rdf_wide: $w[0]}'
   done <"$PLAN/points.tsv"
   echo '], "fits": ['
   first=1

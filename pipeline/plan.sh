@@ -8,7 +8,8 @@
 #   run    one `settle` invocation; identity = SHA-256 of the resolved scene (settle --print-scene);
 #          runs/<sha>/{scene.toml, out.h5, log, run.json, observables.dat}
 #   point  one parameter point = the runs of its seeds, pooled by `measure`;
-#          runs/points/<key>/{inputs, measure.json[, fit_rdf.json]}, key = hash of the sorted run identities
+#          runs/points/<key>/{inputs, measure.json[, fit_rdf.json, fit_rdf_wide.json]}, key = hash of the sorted
+#          run identities (fit_rdf_wide.json: the Eq. 6 fit in the window RDF_WIDE_WINDOW, Fig. 6 points only)
 #   fit    a fit over the points of a series (Eq. 7 or Eq. 9); runs/fits/<key>/{inputs, fit.json}
 #
 # Files under runs/ are written only when missing, so their time stamps say when their content was made and
@@ -160,12 +161,17 @@ while IFS= read -r line || [ -n "$line" ]; do
             echo "	@\$(PIPE)/measure_one.sh $pdir"
             echo "$pdir/fit_rdf.json: $pdir/measure.json \$(BIN)/fit"
             echo "	@\$(PIPE)/fit_one.sh rdf \$@ '\$(RDF_WINDOW)' $pdir/measure.json"
+            echo "$pdir/fit_rdf_wide.json: $pdir/measure.json \$(BIN)/fit"
+            echo "	@\$(PIPE)/fit_one.sh rdf \$@ '\$(RDF_WIDE_WINDOW)' $pdir/measure.json"
           } >>"$MK"
           ALL_MEAS+=("$pdir/measure.json")
         fi
         # Eq. 6 fits for Fig. 6 and for every point of the k_n sweeps (the Fig. 6 caption's claim that the
         # same power law holds up to the largest k_n: targets alpha_all_kn_*)
         case ",$figs," in *,6,* | *,7a,* | *,7b,*) ALL_FITS+=("$pdir/fit_rdf.json") ;; esac
+        # and for the Fig. 6 points the same fit two decades wide above the overlap scale (target alpha_window:
+        # the paper states no window, and the mu = 0 exponent depends on it)
+        case ",$figs," in *,6,*) ALL_FITS+=("$pdir/fit_rdf_wide.json") ;; esac
         x=${avals[0]}
         printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$x" "$pkey" "$figs" "$(echo "$sorted" | tr '\n' ',' | sed 's/,$//')" \
           "$(printf '%s ' "${ov[@]}" | sed 's/ $//')" >>"$PTS"

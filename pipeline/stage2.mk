@@ -10,7 +10,9 @@ PIPE := pipeline
 OUT := figures/out/$(PROFILE)
 DATA := $(OUT)/data
 RDF_WINDOW ?=
-export BIN RUNS RDF_WINDOW THREADS NICE
+# the second Eq. 6 window of the Fig. 6 points (target alpha_window), reported next to the default one
+RDF_WIDE_WINDOW ?= 1e-3 1e-1
+export BIN RUNS RDF_WINDOW RDF_WIDE_WINDOW THREADS NICE
 
 PLAN_DIR := $(RUNS)/plan/$(PROFILE)
 include $(PLAN_DIR)/plan.mk

@@ -4,7 +4,7 @@
 # beyond the bar fails the claim even when the others pass, a point below xmin is ignored, a missing fit is
 # MISSING, and the k-sigma form uses each point's own error bar; plateau_differs (two series' mu >= xmin levels),
 # eq8_fails (an interval open at the grid edge counts as open) and z_phii_limit (a straight line evaluated at the
-# fixed point of an Eq. 9 fit).
+# fixed point of an Eq. 9 fit); rdf_window_info (the Eq. 6 exponent in a second window, INFO only).
 set -euo pipefail
 ROOT=${1:?usage: check_jq_test.sh ROOT}
 tmp=$(mktemp -d)
@@ -90,4 +90,17 @@ expect FAIL "$(verdict t_lim "$(lin 5)" "$(e9)")" "limit exactly at 4"
 got=$(grade t_lim "$(lin 5.2)" "$(e9)")
 expect PASS "${got%% *}" "limit at 4.2"
 expect 4.2 "$(printf '%.6f' "${got#* }" | sed 's/0*$//')" "limit value"
+
+# ---- rdf_window_info (reported, never graded) -------------------------------------------------------------------
+cat >"$tmp/targets.json" <<'EOF3'
+{"targets": [{"id": "t_win", "published": 0.52, "test": {"type": "rdf_window_info", "series": "mu", "x": 0, "reason": "r"}}]}
+EOF3
+wpt() {  # wpt X ALPHA_DEFAULT ALPHA_WIDE  (ALPHA_WIDE = null: no second-window fit)
+  local w=null
+  [ "$3" = null ] || w="{\"parameters\": {\"alpha\": $3}, \"errors\": {\"alpha\": 0.01}, \"range\": {\"min\": 0.001, \"max\": 0.1}}"
+  echo "{\"series\": \"mu\", \"x\": $1, \"runs\": [], \"measure\": {}, \"rdf\": {\"parameters\": {\"alpha\": $2}, \"errors\": {\"alpha\": 0.03}}, \"rdf_wide\": $w}"
+}
+# INFO whatever the values (0.25 is far from 0.52: still not a FAIL), measured = the second window's alpha at x = 0
+expect "INFO 0.45" "$(grade t_win "$(wpt 0 0.25 0.45),$(wpt 0.5 0.60 0.55)")" "second window reported at x = 0"
+expect MISSING "$(verdict t_win "$(wpt 0 0.25 null),$(wpt 0.5 0.60 null)")" "no second-window fit"
 exit $fail
