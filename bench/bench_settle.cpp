@@ -11,6 +11,7 @@
 //       child: time S steps of our simulator on a workload file; prints one "RESULT key=value ..." line.
 //       --no-audit: the scene key run.energy_audit = false (no energy audit, as LAMMPS: the like-for-like run)
 //       --active-skin: SimOptions::active_skin (the no-audit pair loop's active list; tuning only)
+//       --active-hot-steps: SimOptions::active_hot_steps (0: no hot grains; tuning only)
 //   bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]
 //   bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]
 //       physics check: 10^4 steps of a fixed dense pile (N = 2000) from the initial state stored in REF.h5;
@@ -440,13 +441,15 @@ long max_rss_kb() {
   return ru.ru_maxrss;
 }
 
-int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin) {
+int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin,
+             double active_hot_steps) {
   omp_set_num_threads(threads);
   Workload w = load_workload(file);
   dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly, w.mu);
   sc.energy_audit = audit;
   dem::SimOptions options;
   if (active_skin >= 0) options.active_skin = active_skin;
+  if (active_hot_steps >= 0) options.active_hot_steps = active_hot_steps;
   auto sim = dem::make_simulation(sc, std::move(w.state), options);
   const auto t_before = sim->timing();
   const auto builds0 = sim->neighbors().builds;
@@ -939,6 +942,7 @@ void usage() {
       "             [--newton on|off] [--max-wall SECONDS]\n"
       "bench_settle --prepare [--work DIR]\n"
       "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS] [--no-audit] [--active-skin D]\n"
+      "             [--active-hot-steps K]\n"
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
       "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
@@ -951,7 +955,7 @@ int main(int argc, char** argv) {
   std::string work = "build-bench", results, only, run_file, traj_write, traj_check, newton = "on", source;
   int reps = 3, threads = 0;
   std::int64_t steps = 1000;
-  double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1;  // < 0: SimOptions' default
+  double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1, active_hot_steps = -1;  // < 0: SimOptions' default
   bool lammps = true, prep_only = false, audit = true;
   std::ostringstream cmd;
   for (int i = 0; i < argc; ++i) cmd << (i ? " " : "") << argv[i];
@@ -969,6 +973,7 @@ int main(int argc, char** argv) {
       else if (a == "--no-lammps") lammps = false;
       else if (a == "--no-audit") audit = false;
       else if (a == "--active-skin") active_skin = std::stod(val());
+      else if (a == "--active-hot-steps") active_hot_steps = std::stod(val());
       else if (a == "--steps-scale") steps_scale = std::stod(val());
       else if (a == "--newton") newton = val();
       else if (a == "--prepare") prep_only = true;
@@ -990,7 +995,7 @@ int main(int argc, char** argv) {
       }
     }
     if (threads <= 0) threads = omp_get_max_threads();
-    if (!run_file.empty()) return run_ours(run_file, threads, steps, max_wall, audit, active_skin);
+    if (!run_file.empty()) return run_ours(run_file, threads, steps, max_wall, audit, active_skin, active_hot_steps);
     if (!traj_check.empty()) return trajectory_check(traj_check, threads, tol, audit);
     if (!traj_write.empty()) return trajectory_write(traj_write, work, threads, source);
     if (prep_only) {

@@ -52,6 +52,7 @@ class SimulationImpl final : public Simulation {
     dt_ = scene.dt();
     skin_ = scene.skin;
     active_skin_ = std::min(o.active_skin, skin_);
+    active_hot_steps_ = o.active_hot_steps;
     n_ = static_cast<std::size_t>(s_.n);
     // Small systems run serially: a parallel region costs a futex round trip (~5 µs), more than the work.
     par_ = omp_get_max_threads() > 1 && n_ >= kParallelMin;
@@ -412,13 +413,32 @@ class SimulationImpl final : public Simulation {
     // whatever the thread count.
     constexpr std::size_t chunk = 4096;
     const std::size_t nchunks = (m + chunk - 1) / chunk;
+    // Hot grains (SimOptions::active_hot_steps): |v| δt active_hot_steps > active_skin/2. Every pair with a hot
+    // grain is listed, so the list stays a superset of the touching pairs however far a hot grain moves while the
+    // neighbour list holds; the extra pairs are apart, add exact zeros to the gather and change no result.
+    const double v_hot = active_hot_steps_ > 0 ? 0.5 * active_skin_ / (active_hot_steps_ * dt_) : INFINITY;
+    const double v_hot2 = v_hot * v_hot;
+    hot_.resize(n_);
+    std::size_t nhot = 0;
+#pragma omp parallel for schedule(static) reduction(+ : nhot) if (par_)
+    for (std::size_t i = 0; i < n_; ++i) {
+      hot_[i] = norm2(s_.vel[i]) > v_hot2 ? 1 : 0;
+      nhot += hot_[i];
+    }
+    // Only a few hot grains in a slow pile pay: when more than 1/16 of the grains are fast (a falling gas), listing
+    // all their pairs and testing the neighbour list in full every step cost more than the rebuilds they spare.
+    if (nhot > n_ / 16) nhot = 0;
+    const std::uint8_t* const hot = hot_.data();
+    const std::uint32_t* const ii = nl_.i_of.data();
+    const std::uint32_t* const jj = nl_.j.data();
+    const auto nn = static_cast<std::uint32_t>(n_);
     record_of_.resize(m);
     std::vector<std::uint32_t> start(nchunks + 1, 0);  // first position of each chunk
 #pragma omp parallel for schedule(static) if (par_)
     for (std::size_t b = 0; b < nchunks; ++b) {
       std::uint32_t count = 0;
       for (std::size_t k = b * chunk; k < std::min(m, (b + 1) * chunk); ++k) {
-        const bool in = separation(k).second < c2;
+        const bool in = (nhot > 0 && (hot[ii[k]] || (jj[k] < nn && hot[jj[k]]))) || separation(k).second < c2;
         record_of_[k] = in ? 0 : kNoRecord;
         count += in;
       }
@@ -453,14 +473,19 @@ class SimulationImpl final : public Simulation {
     out_.assign(na + 1, {});
     fn_.assign(na, 0.0);
     pos_at_active_ = s_.pos;
+    // A hot grain's reference is NaN: the displacement test of steps 1–2 (|x − x_ref|² > lim², an ordered
+    // comparison in the scalar and the SIMD loops) is false for it, so it never triggers a rebuild of this list.
+    if (nhot > 0)
+      for (std::size_t i = 0; i < n_; ++i)
+        if (hot[i]) pos_at_active_[i] = Vec3{NAN, NAN, NAN};
     // Until the active list is due again, every grain is within active_skin/2 of pos_at_active_, so within
     // D + active_skin/2 of the neighbour list's reference, D = max_i |pos_at_active_i − pos_at_build_i|. Where that
     // is below skin/2, the neighbour-list test of steps 1–2 cannot be true and is skipped (one stream fewer in the
     // loop): a relative margin of 1e-9 covers the rounding of all three distances, so the rebuild steps, and the
-    // trajectory, are those of the full test.
+    // trajectory, are those of the full test. Hot grains have no such bound: with any, the test is done in full.
     double d2 = 0;
     const Vec3* const at_build = nl_.pos_at_build.data();
-    if (nl_.pos_at_build.size() == n_) {
+    if (nl_.pos_at_build.size() == n_ && nhot == 0) {
 #pragma omp parallel for schedule(static) reduction(max : d2) if (par_)
       for (std::size_t i = 0; i < n_; ++i) d2 = std::max(d2, norm2(pos_at_active_[i] - at_build[i]));
       const double bound = std::sqrt(d2) + 0.5 * active_skin_;
@@ -680,6 +705,8 @@ class SimulationImpl final : public Simulation {
   bool xi_active_valid_ = false;          // xi_active_ holds the State's values (or newer ones)
   mutable bool history_in_state_ = true;  // the State's Δs_t is up to date
   double active_skin_ = 0.01;
+  double active_hot_steps_ = 40;
+  std::vector<std::uint8_t> hot_;  // build_active: grain i is hot (all its pairs listed, not displacement-tested)
   bool active_stale_ = true;
   bool nl_test_bounded_ = false;  // the neighbour-list test is false while the active list stands (build_active)
   GrainArray force_ = grain_array(grain_slot::force), torque_ = grain_array(grain_slot::torque);

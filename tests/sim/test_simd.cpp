@@ -407,6 +407,63 @@ TEST(ActiveList, HeadOnPairAtTheBoundIsCaughtInTime) {
   }
 }
 
+// Hot grains (SimOptions::active_hot_steps): a pile at rest (a simple cubic lattice of spacing 1.0 d, touching
+// without overlap, 0.05 d above the bed, zero velocities) with the 6 grains of one top-layer row lifted 0.3 d and thrown down
+// at 3 √(gd) (3.4e-4 d per step: across active_skin/2 in 15 steps). They are listed with all their neighbour-list
+// pairs and left out of the active list's displacement test. The unaudited run must stay bitwise the audited
+// scalar run's while they crash into the pile, and rebuild its active list less often than with hot grains
+// switched off (active_hot_steps = 0), which must stay bitwise the same too.
+TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
+  for (const double mu : {0.5, 0.0}) {
+    SCOPED_TRACE(mu);
+    const int side = 6;
+    Scene on = pile_scene(mu, side, 12), off = on;
+    on.cell_x = on.cell_y = off.cell_x = off.cell_y = side;
+    validate(on);
+    off.energy_audit = false;
+    validate(off);
+    State s;
+    s.n = on.n;
+    s.box = Box{on.cell_x, on.cell_y};
+    s.bed = make_bed(s.box, 3);
+    for (int g = 0; g < on.n; ++g) {
+      s.pos.push_back(Vec3{0.5 + g % side, 0.5 + g / side % side, 1.05 + g / (side * side)});
+      s.vel.push_back(Vec3{});
+      if (mu > 0) s.omega.push_back(Vec3{});
+    }
+    std::vector<std::size_t> thrown;
+    for (int k = 0; k < side; ++k) thrown.push_back(static_cast<std::size_t>(on.n - 1 - k));  // one row on top
+    ASSERT_LE(thrown.size(), static_cast<std::size_t>(on.n / 16)) << "few enough to be hot";
+    for (auto k : thrown) {
+      s.pos[k].z += 0.3;
+      s.vel[k] = Vec3{0.2, -0.1, -3.0};
+    }
+    auto ref = make_simulation(on, s, SimOptions{.pair_kernel = PairKernel::scalar});
+    auto hot = make_simulation(off, s);
+    auto cold = make_simulation(off, s, SimOptions{.active_hot_steps = 0});
+    bool same = true;
+    for (int step = 1; step <= 1500 && same; ++step) {
+      ref->step();
+      hot->step();
+      cold->step();
+      const State &a = ref->state(), &b = hot->state();
+      same = same_bits(a.pos, b.pos) && same_bits(a.vel, b.vel) && same_bits(a.omega, b.omega) &&
+             same_bits(a.history.xi, b.history.xi) && same_bits(ref->contacts(), hot->contacts()) &&
+             same_bits(a.pos, cold->state().pos) && same_bits(a.vel, cold->state().vel);
+      EXPECT_TRUE(same) << "step " << step;
+    }
+    // The thrown grains hit the pile (falling freely they would be at v_z = −3.17 by now) ...
+    const double vz = snapshot(std::as_const(*ref).state()).vel[thrown[0]].z;
+    EXPECT_GT(vz, -1.5) << "the thrown grains were stopped by the pile";
+    // ... and the hot grains spared rebuilds of the active list.
+    EXPECT_LT(2 * hot->timing().active_builds, cold->timing().active_builds);
+    std::printf("mu = %g: active-list builds in 1500 steps: %lld with hot grains, %lld without; v_z of a thrown "
+                "grain at the end %.3f\n",
+                mu, static_cast<long long>(hot->timing().active_builds),
+                static_cast<long long>(cold->timing().active_builds), vz);
+  }
+}
+
 // Without the audit the observations carry no residual (NaN; the output omits the dataset) and the scene says so
 // in its canonical text; the default scene's text has no such line, so its SHA-256 (the run identity) is the one it
 // had before the key existed.

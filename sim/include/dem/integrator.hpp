@@ -7,7 +7,9 @@
 //      contact history re-keyed, so it survives the rebuild); without the energy audit, the active list (pairs
 //      within d + active_skin, SimOptions) rebuilt after that or if some grain moved more than active_skin/2.
 //      (Without the audit the skin/2 test is left out of step 2 while the active list's displacement bound
-//      proves it false, and done exactly when that bound lapses: the same rebuild steps.)
+//      proves it false, and done exactly when that bound lapses: the same rebuild steps. Hot grains, fast at the
+//      active list's build, have all their pairs listed and are not displacement-tested for it; while there are
+//      any, the skin/2 test is done in full. SimOptions::active_hot_steps.)
 //   4. forces      pair loop at the new positions with the half-step velocities v, ω (so the dashpots and
 //                  the Δs_t increment see half-step velocities, as in LAMMPS); Δs_t ← Δs_t + v_tr δt;
 //                  dissipated energy integrated with the same velocities
@@ -151,6 +153,11 @@ struct SimOptions {
   // when its list was built, rebuilt once a grain has moved active_skin/2 (step 3). Speed only: the trajectory is
   // the same for any value.
   double active_skin = 0.01;
+  // Hot grains: a grain fast enough at the active list's build to move active_skin/2 within active_hot_steps steps
+  // has all its neighbour-list pairs put in the active list and is left out of the active list's displacement test
+  // (a relaxing pile's few bouncing grains would otherwise rebuild it every few steps); none when more than 1/16 of
+  // the grains are that fast (a falling gas). 0: no hot grains. Speed only, like active_skin.
+  double active_hot_steps = 40;
 };
 // `carry` (from a checkpoint) restores the forces and list reference positions instead of evaluating
 // forces afresh; positions are then not re-wrapped.
