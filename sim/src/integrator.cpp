@@ -500,9 +500,9 @@ class SimulationImpl final : public Simulation {
     ++timing_.active_builds;
   }
 
-  // Step 4. With `kick` (no audit, update) and the SIMD gather, also step 5: each block of grains gets its half
-  // kick and KE (ke_blocks_) right after its forces are summed, while they are in L1 and on the thread that summed
-  // them; the same operations as kick_and_ke. Returns whether it did.
+  // Step 4. With `kick` (no audit, update), also step 5: each block of grains gets its half kick and KE
+  // (ke_blocks_) right after its forces are summed, while they are in L1 and on the thread that summed them; the
+  // same operations as kick_and_ke. Returns whether it did.
   bool compute_forces(bool update, const pairs::GrainArgs* kick = nullptr) {
     if constexpr (!Audit) {
       if (active_stale_) build_active();
@@ -565,17 +565,26 @@ class SimulationImpl final : public Simulation {
                                            torque_.data(),       ftan_grain_.data()};
     const pairs::GatherKernel<Frictional, Audit> gather = use_gather_ ? gather_ : nullptr;
     const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
-    const bool kicked = gather && update && kick;
-    if (kicked) {
-      ke_blocks_.resize(ngb);
-      g.kick = kick;
-      g.ke = ke_blocks_.data();
-    }
+    // Step 5 in the gather, with the SIMD gather (inside it) or the scalar one (after each block, with the call
+    // kick_and_ke would make for that block: kGatherBlock = kGrainBlock, so the same KE blocks and the same bits).
+    const bool kicked = update && kick;
+    if (kicked) ke_blocks_.resize(ngb);
+    if (gather) {
+      if (kicked) {
+        g.kick = kick;
+        g.ke = ke_blocks_.data();
+      }
 #pragma omp parallel for schedule(static) if (par_)
-    for (std::size_t b = 0; b < ngb; ++b) {
-      const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
-      if (gather) gather(g, i0, i1);
-      else pairs::scalar_gather<Frictional, Audit>(g, i0, i1);
+      for (std::size_t b = 0; b < ngb; ++b) gather(g, b * kGatherBlock, std::min(n_, (b + 1) * kGatherBlock));
+    } else {
+      const pairs::KickKeKernel kick_ke = kicked ? kick_ke_kernel_ : nullptr;
+      double* const ke_blocks = ke_blocks_.data();
+#pragma omp parallel for schedule(static) if (par_)
+      for (std::size_t b = 0; b < ngb; ++b) {
+        const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
+        pairs::scalar_gather<Frictional, Audit>(g, i0, i1);
+        if (kicked) ke_blocks[b] = kick_ke ? kick_ke(*kick, i0, i1) : pairs::scalar_kick_ke(*kick, i0, i1);
+      }
     }
     return kicked;
   }

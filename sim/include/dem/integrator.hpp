@@ -14,9 +14,9 @@
 //                  the Δs_t increment see half-step velocities, as in LAMMPS); Δs_t ← Δs_t + v_tr δt;
 //                  dissipated energy integrated with the same velocities
 //   5. half kick   as 1, with the new forces;  KE per grain (translational + rotational) summed here.
-//                  (Without the audit, where the SIMD gather runs, step 4 does this for each block of 256
-//                  grains right after summing its forces: the same operations, so the same bits; its time then
-//                  counts as forces in StepTiming.)
+//                  (Without the audit step 4 does this for each block of 256 grains right after summing its
+//                  forces, in the SIMD gather or after the scalar one: the same operations, so the same bits;
+//                  its time then counts as forces in StepTiming.)
 //   6. step ← step + 1, t ← step·δt
 //
 // After step(): positions, velocities, spins, forces and Δs_t all belong to time t; the forces are those of
