@@ -137,15 +137,15 @@ class SimulationImpl final : public Simulation {
       if ((moved & 2) || active_stale_) build_active();
     if (timed || builds) t2 = clock::now();
     if (builds) timing_.neighbor += std::chrono::duration<double>(t2 - t1).count();
-    // 4. forces (without the audit, with the SIMD gather: and step 5 block by block, see compute_forces)
-    const bool kicked = compute_forces(true, Audit ? nullptr : &ga);
+    // 4. forces (without the audit: and step 5 block by block, see compute_forces)
+    compute_forces(true, Audit ? nullptr : &ga);
     if (timed) t3 = clock::now();
-    // 5. half kick (and without the audit the KE in the same pass)
+    // 5. half kick (without the audit done in step 4, with the KE of each block)
     if constexpr (Audit) {
       grain_loop(ga, false);
       ke_ = compute_ke(true);
     } else {
-      ke_ = kicked ? sum_ke_blocks() : kick_and_ke(ga);
+      ke_ = sum_ke_blocks();
     }
     // 6.
     ++s_.step;
@@ -500,10 +500,10 @@ class SimulationImpl final : public Simulation {
     ++timing_.active_builds;
   }
 
-  // Step 4. With `kick` (no audit, update), also step 5: each block of grains gets its half kick and KE
-  // (ke_blocks_) right after its forces are summed, while they are in L1 and on the thread that summed them; the
-  // same operations as kick_and_ke. Returns whether it did.
-  bool compute_forces(bool update, const pairs::GrainArgs* kick = nullptr) {
+  // Step 4. With `kick` (no audit, update), also step 5: each block of kGrainBlock grains gets its half kick and
+  // KE (ke_blocks_, pairs::KeLanes within the block) right after its forces are summed, while they are in L1 and
+  // on the thread that summed them (the KE's blocks and adds are those of compute_ke).
+  void compute_forces(bool update, const pairs::GrainArgs* kick = nullptr) {
     if constexpr (!Audit) {
       if (active_stale_) build_active();
       if constexpr (Frictional)
@@ -565,8 +565,8 @@ class SimulationImpl final : public Simulation {
                                            torque_.data(),       ftan_grain_.data()};
     const pairs::GatherKernel<Frictional, Audit> gather = use_gather_ ? gather_ : nullptr;
     const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
-    // Step 5 in the gather, with the SIMD gather (inside it) or the scalar one (after each block, with the call
-    // kick_and_ke would make for that block: kGatherBlock = kGrainBlock, so the same KE blocks and the same bits).
+    // Step 5 in the gather: inside the SIMD gather, or after each block of the scalar one (kGatherBlock =
+    // kGrainBlock: one KE block per gather block either way).
     const bool kicked = update && kick;
     if (kicked) ke_blocks_.resize(ngb);
     if (gather) {
@@ -586,7 +586,6 @@ class SimulationImpl final : public Simulation {
         if (kicked) ke_blocks[b] = kick_ke ? kick_ke(*kick, i0, i1) : pairs::scalar_kick_ke(*kick, i0, i1);
       }
     }
-    return kicked;
   }
 
   // Without the audit the pair loop reads and writes Δs_t by active-list position (contiguous vectors instead of
@@ -623,20 +622,7 @@ class SimulationImpl final : public Simulation {
     return moved;
   }
 
-  // Step 5 and compute_ke() in one pass (no audit): the same KE blocks (pairs::KeLanes), the same adds.
-  double kick_and_ke(const pairs::GrainArgs& a) {
-    const std::size_t nblocks = (n_ + kGrainBlock - 1) / kGrainBlock;
-    ke_blocks_.resize(nblocks);
-    double* partial = ke_blocks_.data();
-    const pairs::KickKeKernel kernel = kick_ke_kernel_;
-#pragma omp parallel for schedule(static) if (par_)
-    for (std::size_t b = 0; b < nblocks; ++b) {
-      const std::size_t i0 = b * kGrainBlock, i1 = std::min(n_, i0 + kGrainBlock);
-      partial[b] = kernel ? kernel(a, i0, i1) : pairs::scalar_kick_ke(a, i0, i1);
-    }
-    return sum_ke_blocks();
-  }
-  // The blocks' KE sums in ke_blocks_ (kick_and_ke, or the gather with the kick), in block order; mean per grain.
+  // The blocks' KE sums in ke_blocks_ (step 5 in the gather, compute_forces), in block order; mean per grain.
   double sum_ke_blocks() const {
     const std::size_t nblocks = (n_ + kGrainBlock - 1) / kGrainBlock;
     double total = 0;

@@ -305,8 +305,8 @@ inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::si
 // The AVX-512 version of scalar_grains (same result), or nullptr.
 using GrainKernel = int (*)(const GrainArgs&, bool drift, std::size_t i0, std::size_t i1);
 GrainKernel grain_kernel(SimdPath path);
-// The kinetic-energy sum, one rule for every path (integrator.cpp: compute_ke, kick_and_ke, and the gather with the
-// kick): grains in blocks of kKeBlock; within a block, grain i adds ½ m |v_i|² to lane i mod 8 of one set of eight
+// The kinetic-energy sum, one rule for every path (integrator.cpp: compute_ke, and step 5 in the SIMD or scalar
+// gather): grains in blocks of kKeBlock; within a block, grain i adds ½ m |v_i|² to lane i mod 8 of one set of eight
 // accumulators and ½ I |ω_i|² (frictional) to lane i mod 8 of another, in grain order from +0; the block's sum adds
 // the eight translational lanes, then the eight rotational ones, in lane order from +0; the total adds the blocks'
 // sums in block order. So it is fixed by the grains alone (whatever the thread count), and a SIMD loop keeps one
