@@ -74,14 +74,15 @@ def evaluate($t):
     # Reported, not tested: the Eq. 6 exponent of every point of a series in the second window (fit_rdf_wide.json)
     # next to the default window's; measured = the second window's exponent at x.
     pts($s.series) as $ps | runs_of($ps) as $runs
-    | def a($f): if $f == null or $f.error != null then "-" else "\($f.parameters.alpha | sig3) ± \($f.errors.alpha // 0 | sig3)" end;
-      def win($f): if $f == null or $f.error != null or $f.range == null then "?" else "\($f.range.min) … \($f.range.max)" end;
-      (first($ps[] | select(.rdf_wide != null and .rdf_wide.error == null)) // null) as $any
+    | def ok($f): $f != null and $f.error == null;
+      def a($f): if ok($f) then "\($f.parameters.alpha | sig3) ± \($f.errors.alpha // 0 | sig3)" else "-" end;
+      def win($f): if ok($f) and $f.range != null then "\($f.range.min) … \($f.range.max)" else "?" end;
+      (first($ps[] | select(ok(.rdf_wide))) // null) as $any
     | if $any == null then missing("no second-window rdf fit in the \($P) plan"; $runs)
-      else (pt($s.series; $s.x)) as $at
+      else (pt($s.series; $s.x) // {} | .rdf_wide) as $w
         | {verdict: "INFO",
-           measured: (if $at != null and $at.rdf_wide != null and $at.rdf_wide.error == null then $at.rdf_wide.parameters.alpha else null end),
-           err: (if $at != null and $at.rdf_wide != null and $at.rdf_wide.error == null then $at.rdf_wide.errors.alpha else null end),
+           measured: (if ok($w) then $w.parameters.alpha else null end),
+           err: (if ok($w) then $w.errors.alpha else null end),
            detail: ("alpha in \(win($any.rdf_wide)) (default window \(win($any.rdf)) in brackets): "
              + ([$ps[] | "x = \(.x): \(a(.rdf_wide)) (\(a(.rdf)))"] | join(", ")) + "; \($s.reason)"),
            runs: $runs}

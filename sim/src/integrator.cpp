@@ -416,14 +416,15 @@ class SimulationImpl final : public Simulation {
     // Hot grains (SimOptions::active_hot_steps): |v| δt active_hot_steps > active_skin/2. Every pair with a hot
     // grain is listed, so the list stays a superset of the touching pairs however far a hot grain moves while the
     // neighbour list holds; the extra pairs are apart, add exact zeros to the gather and change no result.
-    const double v_hot = active_hot_steps_ > 0 ? 0.5 * active_skin_ / (active_hot_steps_ * dt_) : INFINITY;
-    const double v_hot2 = v_hot * v_hot;
-    hot_.resize(n_);
     std::size_t nhot = 0;
+    if (active_hot_steps_ > 0) {
+      const double v_hot = 0.5 * active_skin_ / (active_hot_steps_ * dt_), v_hot2 = v_hot * v_hot;
+      hot_.resize(n_);
 #pragma omp parallel for schedule(static) reduction(+ : nhot) if (par_)
-    for (std::size_t i = 0; i < n_; ++i) {
-      hot_[i] = norm2(s_.vel[i]) > v_hot2 ? 1 : 0;
-      nhot += hot_[i];
+      for (std::size_t i = 0; i < n_; ++i) {
+        hot_[i] = norm2(s_.vel[i]) > v_hot2 ? 1 : 0;
+        nhot += hot_[i];
+      }
     }
     // Only a few hot grains in a slow pile pay: when more than 1/16 of the grains are fast (a falling gas), listing
     // all their pairs and testing the neighbour list in full every step cost more than the rebuilds they spare.

@@ -73,16 +73,16 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   // Neighbour cells in x as runs of consecutive cells of one (y, z) row, whose members are contiguous in
   // `members`: [cx − 1, cx + 1] inside the row, split in two at a periodic edge, the whole row when nx < 3 (a
   // dimension with < 3 cells must not visit a cell twice). Two runs at most per cx.
-  struct Run {
-    int lo, hi;  // cells lo … hi
+  struct Runs {
+    int count;
+    std::array<int, 2> lo, hi;  // run r covers cells lo[r] … hi[r]
   };
-  std::vector<std::array<Run, 2>> xruns(nx);
-  std::vector<int> nxruns(nx);
+  std::vector<Runs> xruns(nx);
   for (int cx = 0; cx < nx; ++cx) {
-    if (nx < 3) xruns[cx] = {Run{0, nx - 1}, Run{}}, nxruns[cx] = 1;
-    else if (cx == 0) xruns[cx] = {Run{0, 1}, Run{nx - 1, nx - 1}}, nxruns[cx] = 2;
-    else if (cx == nx - 1) xruns[cx] = {Run{0, 0}, Run{nx - 2, nx - 1}}, nxruns[cx] = 2;
-    else xruns[cx] = {Run{cx - 1, cx + 1}, Run{}}, nxruns[cx] = 1;
+    if (nx < 3) xruns[cx] = {1, {0, 0}, {nx - 1, 0}};
+    else if (cx == 0) xruns[cx] = {2, {0, nx - 1}, {1, nx - 1}};
+    else if (cx == nx - 1) xruns[cx] = {2, {0, nx - 2}, {0, nx - 1}};
+    else xruns[cx] = {1, {cx - 1, 0}, {cx + 1, 0}};
   }
   // Unique neighbour offsets in y (periodic) and z (not).
   auto offsets = [](int ncells, bool periodic) {
@@ -127,8 +127,8 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
           if (y < 0) y += ny;
           if (y >= ny) y -= ny;
           const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-          for (int k = 0; k < nxruns[cx]; ++k) {
-            const std::uint32_t m0 = cell_start[row + runs[k].lo], m1 = cell_start[row + runs[k].hi + 1];
+          for (int k = 0; k < runs.count; ++k) {
+            const std::uint32_t m0 = cell_start[row + runs.lo[k]], m1 = cell_start[row + runs.hi[k] + 1];
             if (buf.size() < len + (m1 - m0)) buf.resize(std::max<std::size_t>(2 * buf.size(), len + (m1 - m0) + 64));
             std::uint32_t* const out = buf.data();
             // Half list: partners a > i only (bed indices are ≥ N > i). Every candidate is written and kept
