@@ -26,20 +26,28 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
       p.y = wrap(p.y, s.box.ly);
     }
   // Cells of side ≥ cutoff; z from the lowest sphere to the highest grain.
-  double zmin = INFINITY, zmax = -INFINITY;
+  double zmin_grains = INFINITY, zmin_bed = INFINITY, zmax = -INFINITY;
   for (const auto& p : s.pos) {
-    zmin = std::min(zmin, p.z);
+    zmin_grains = std::min(zmin_grains, p.z);
     zmax = std::max(zmax, p.z);
   }
   for (const auto& p : s.bed) {
-    zmin = std::min(zmin, p.z);
+    zmin_bed = std::min(zmin_bed, p.z);
     zmax = std::max(zmax, p.z);
   }
   const int nx = std::max(1, static_cast<int>(s.box.lx / cutoff));
   const int ny = std::max(1, static_cast<int>(s.box.ly / cutoff));
   // Cap the cell count: a grain flung far above the pile must not allocate a huge grid.
+  const double zspan = std::max(zmax, zmin_grains) - std::min(zmin_grains, zmin_bed);
   const double max_cells_z = std::max(4.0, 4.0e6 / (nx * ny));
-  const double hz = std::max(cutoff, (zmax - zmin) / max_cells_z);
+  const double hz = std::max(cutoff, zspan / max_cells_z);
+  // Layers start a whole number of layers below the lowest grain, so that they are those by which the
+  // simulation orders its grains (cell order from the lowest grain, layers of 1 + skin: SimulationImpl::
+  // sort_grains): then the cells before a grain's own hold only lower grain numbers and the search skips them
+  // (below). The list itself does not depend on the grid.
+  const double zmin = std::isfinite(zmin_grains) && zmin_bed < zmin_grains
+                          ? zmin_grains - std::ceil((zmin_grains - zmin_bed) / hz) * hz
+                          : std::min(zmin_grains, zmin_bed);
   const int nz = std::max(1, static_cast<int>((zmax - zmin) / hz) + 1);
   const double hx = s.box.lx / nx, hy = s.box.ly / ny;
   const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
@@ -51,7 +59,7 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   };
   // Counting sort of all spheres (grains 0..N-1, bed N..N+Nb-1) into cells: deterministic order.
   std::vector<std::uint32_t> cell_start(ncell + 1, 0), members(n + nb);
-  std::vector<std::uint32_t> cell_idx(n + nb);
+  std::vector<std::uint32_t> cell_idx(n + nb), slot(n + nb);  // slot: position in `members`
   for (std::size_t a = 0; a < n + nb; ++a) {
     Vec3 p = a < n ? s.pos[a] : s.bed[a - n];
     p.x = wrap(p.x, s.box.lx);
@@ -62,8 +70,19 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   for (std::size_t c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t a = 0; a < n + nb; ++a) members[fill[cell_idx[a]]++] = static_cast<std::uint32_t>(a);
+    for (std::size_t a = 0; a < n + nb; ++a) {
+      slot[a] = fill[cell_idx[a]]++;
+      members[slot[a]] = static_cast<std::uint32_t>(a);
+    }
   }
+  // The largest sphere number in each cell (members are filled in increasing number). Cells at the start of a run
+  // whose members are all ≤ i hold no partner of i in the half list and are skipped, and so are the members of
+  // i's own cell up to i. With grains in cell order (sorted at each rebuild for N ≥ SimOptions::sort_min) that
+  // is every run below the grain's own row and its layer's row below (4 of the 9), and the part of its own run up
+  // to it: about half of the candidates, without changing the list.
+  std::vector<std::uint32_t> cell_max(ncell);
+  for (std::size_t c = 0; c < ncell; ++c)
+    cell_max[c] = cell_start[c + 1] > cell_start[c] ? members[cell_start[c + 1] - 1] : 0;
   // The spheres' positions in member order, so that the search reads its candidates contiguously.
   std::vector<Vec3> mpos(n + nb);
   for (std::size_t m = 0; m < n + nb; ++m) {
@@ -103,12 +122,12 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   const bool par = n >= 1024;
   const std::size_t nranges = par ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : 1;
   if (scratch.size() < nranges) scratch.resize(nranges);
-  std::vector<std::size_t> used(nranges, 0);
+  std::vector<std::size_t> used(nranges, 0), tested(nranges, 0);
   row_start.assign(n + 1, 0);
 #pragma omp parallel for schedule(static, 1) if (par)
   for (std::size_t r = 0; r < nranges; ++r) {
     auto& buf = scratch[r];
-    std::size_t len = 0;
+    std::size_t len = 0, ntested = 0;
     for (std::size_t i = n * r / nranges; i < n * (r + 1) / nranges; ++i) {
       const std::size_t before = len;
       const Vec3 pi = s.pos[i];
@@ -128,7 +147,13 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
           if (y >= ny) y -= ny;
           const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
           for (int k = 0; k < runs.count; ++k) {
-            const std::uint32_t m0 = cell_start[row + runs.lo[k]], m1 = cell_start[row + runs.hi[k] + 1];
+            int first = runs.lo[k];
+            while (first <= runs.hi[k] && cell_max[row + first] <= ui) ++first;  // empty cells too (max 0)
+            if (first > runs.hi[k]) continue;
+            const std::size_t cfirst = row + static_cast<std::size_t>(first);
+            const std::uint32_t m0 = cfirst == c ? slot[i] + 1 : cell_start[cfirst];
+            const std::uint32_t m1 = cell_start[row + runs.hi[k] + 1];
+            ntested += m1 - m0;
             if (buf.size() < len + (m1 - m0)) buf.resize(std::max<std::size_t>(2 * buf.size(), len + (m1 - m0) + 64));
             std::uint32_t* const out = buf.data();
             // Half list: partners a > i only (bed indices are ≥ N > i). Every candidate is written and kept
@@ -146,7 +171,10 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
       row_start[i + 1] = static_cast<std::uint32_t>(len - before);
     }
     used[r] = len;
+    tested[r] = ntested;
   }
+  candidates = 0;
+  for (auto t : tested) candidates += t;
   for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
   const std::size_t m = row_start[n];
   j.resize(m);

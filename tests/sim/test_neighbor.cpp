@@ -1,6 +1,10 @@
 // The neighbour list against an O(N²) search, across the periodic boundary; history across rebuilds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "dem/integrator.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/rng.hpp"
@@ -42,6 +46,55 @@ TEST(NeighborList, EqualsBruteForceOnRandomPeriodicConfigurations) {
       EXPECT_EQ(nl.rev_pair.size(), grain_pairs);
     }
   }
+}
+
+// The grains renumbered in the simulation's cell order (SimulationImpl::sort_grains: layers of 1 + skin from the
+// lowest grain, then y, then x cells of the list's width; ties by number).
+State cell_ordered(const State& s, double skin) {
+  const double h = 1.0 + skin;
+  const int nx = std::max(1, static_cast<int>(s.box.lx / h)), ny = std::max(1, static_cast<int>(s.box.ly / h));
+  double zmin = INFINITY;
+  for (const auto& p : s.pos) zmin = std::min(zmin, p.z);
+  std::vector<std::pair<std::uint64_t, std::size_t>> key;
+  for (std::size_t i = 0; i < s.pos.size(); ++i) {
+    const Vec3& p = s.pos[i];
+    const auto cx = static_cast<std::uint64_t>(std::min(nx - 1, static_cast<int>(p.x / (s.box.lx / nx))));
+    const auto cy = static_cast<std::uint64_t>(std::min(ny - 1, static_cast<int>(p.y / (s.box.ly / ny))));
+    const auto cz = static_cast<std::uint64_t>((p.z - zmin) / h);
+    key.emplace_back((cz * ny + cy) * nx + cx, i);
+  }
+  std::sort(key.begin(), key.end());
+  State o = s;
+  for (std::size_t i = 0; i < key.size(); ++i) o.pos[i] = s.pos[key[i].second];
+  return o;
+}
+
+// With grains in cell order the search skips the cells and members that hold only lower numbers (about half of
+// the candidates): the list is unchanged, and the work is smaller than for the same grains in random order.
+TEST(NeighborList, CellOrderedGrainsGiveTheSameListWithFewerCandidates) {
+  for (auto [lx, ly] : {std::pair{25.0, 25.0}, std::pair{10.0, 10.0}, std::pair{3.3, 7.1}}) {
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      const State s = random_state(seed, static_cast<std::size_t>(lx * ly * 6), lx, ly, 6.0);
+      State sorted = cell_ordered(s, 0.1);
+      NeighborList random_order, cell_order;
+      State unsorted = s;
+      random_order.build(unsorted, 0.1);
+      cell_order.build(sorted, 0.1);
+      ASSERT_EQ(cell_order.keys, brute_force_pairs(sorted, cell_order.cutoff)) << "lx=" << lx << " seed=" << seed;
+      ASSERT_EQ(random_order.keys, brute_force_pairs(unsorted, random_order.cutoff));
+      std::printf("lx=%g seed=%llu: candidates %llu in cell order, %llu in random order\n", lx,
+                  static_cast<unsigned long long>(seed), static_cast<unsigned long long>(cell_order.candidates),
+                  static_cast<unsigned long long>(random_order.candidates));
+      // 0.68 here; 0.86 with the list's layers a fraction of a layer off the sort's (its grid from the bed up).
+      EXPECT_LT(cell_order.candidates, 0.75 * random_order.candidates) << "lx=" << lx << " seed=" << seed;
+    }
+  }
+  // A grain flung far above the pile stretches the layers (the cell-count cap): the list is still exact.
+  State s = cell_ordered(random_state(3, 600, 10, 10, 6.0), 0.1);
+  s.pos[599].z = 5e6;
+  NeighborList nl;
+  nl.build(s, 0.1);
+  EXPECT_EQ(nl.keys, brute_force_pairs(s, nl.cutoff));
 }
 
 TEST(NeighborList, CrossesThePeriodicBoundary) {

@@ -22,6 +22,7 @@ struct NeighborList {
   std::vector<std::uint32_t> rev_pair;
   GrainArray pos_at_build = grain_array(grain_slot::pos_at_build);
   std::int64_t builds = 0;
+  std::uint64_t candidates = 0;  // distance tests of the last build (the search's work)
   // build()'s row buffers, one per range of grains, kept so that rebuilds allocate nothing (no meaning between
   // builds; their size is their capacity, not the number of entries).
   std::vector<std::vector<std::uint32_t>> scratch;
