@@ -340,11 +340,21 @@ class SimulationImpl final : public Simulation {
       key[i] = (cz * static_cast<std::uint64_t>(ny) + cy) * static_cast<std::uint64_t>(nx) + cx;
     }
     std::vector<std::uint32_t> order(n_);  // new slot → old slot
-    for (std::size_t i = 0; i < n_; ++i) order[i] = static_cast<std::uint32_t>(i);
-    // Ties (same cell) by old slot: a total order, so the sort is deterministic.
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) {
-      return key[a] != key[c] ? key[a] < key[c] : a < c;
-    });
+    // By key, ties (same cell) by old slot: a total order, so the sort is deterministic. A counting sort over the
+    // cells (stable: old slots in increasing order within a cell) is that order in O(N + cells); a grain flung far
+    // above the pile makes the cell range huge, and then the comparison sort does it.
+    const std::uint64_t kmax = n_ > 0 ? *std::max_element(key.begin(), key.end()) : 0;
+    if (kmax < 8 * static_cast<std::uint64_t>(n_) + 4096) {
+      std::vector<std::uint32_t> at(kmax + 2, 0);
+      for (std::size_t i = 0; i < n_; ++i) ++at[key[i] + 1];
+      for (std::uint64_t k = 0; k <= kmax; ++k) at[k + 1] += at[k];
+      for (std::size_t i = 0; i < n_; ++i) order[at[key[i]]++] = static_cast<std::uint32_t>(i);
+    } else {
+      for (std::size_t i = 0; i < n_; ++i) order[i] = static_cast<std::uint32_t>(i);
+      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) {
+        return key[a] != key[c] ? key[a] < key[c] : a < c;
+      });
+    }
     bool identity = true;
     for (std::size_t i = 0; i < n_ && identity; ++i) identity = order[i] == i;
     if (identity) return;
