@@ -9,6 +9,7 @@
 namespace dem {
 namespace {
 double wrap(double x, double l) {
+  if (x >= 0 && x < l) return x;  // fmod's result, without its cost (most grains, most of the time)
   double w = std::fmod(x, l);
   if (w < 0) w += l;
   if (w >= l) w -= l;  // fmod of a tiny negative number can round to l
@@ -60,13 +61,15 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   // Counting sort of all spheres (grains 0..N-1, bed N..N+Nb-1) into cells: deterministic order.
   std::vector<std::uint32_t> cell_start(ncell + 1, 0), members(n + nb);
   std::vector<std::uint32_t> cell_idx(n + nb), slot(n + nb);  // slot: position in `members`
+  const bool par = n >= 1024;
+#pragma omp parallel for schedule(static) if (par)
   for (std::size_t a = 0; a < n + nb; ++a) {
     Vec3 p = a < n ? s.pos[a] : s.bed[a - n];
     p.x = wrap(p.x, s.box.lx);
     p.y = wrap(p.y, s.box.ly);
     cell_idx[a] = static_cast<std::uint32_t>(cell_of(p));
-    ++cell_start[cell_idx[a] + 1];
   }
+  for (std::size_t a = 0; a < n + nb; ++a) ++cell_start[cell_idx[a] + 1];
   for (std::size_t c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
@@ -85,6 +88,7 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
     cell_max[c] = cell_start[c + 1] > cell_start[c] ? members[cell_start[c + 1] - 1] : 0;
   // The spheres' positions in member order, so that the search reads its candidates contiguously.
   std::vector<Vec3> mpos(n + nb);
+#pragma omp parallel for schedule(static) if (par)
   for (std::size_t m = 0; m < n + nb; ++m) {
     const std::uint32_t a = members[m];
     mpos[m] = a < n ? s.pos[a] : s.bed[a - n];
@@ -119,7 +123,6 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   // Rows, each sorted by j, built by contiguous ranges of grains into one reused buffer per range (no allocation
   // once the buffers have grown; a buffer's size is its capacity, `used` its filled part), then copied into place
   // after a prefix sum of the row lengths: the list does not depend on the number of ranges or threads.
-  const bool par = n >= 1024;
   const std::size_t nranges = par ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : 1;
   if (scratch.size() < nranges) scratch.resize(nranges);
   std::vector<std::size_t> used(nranges, 0), tested(nranges, 0);
