@@ -494,7 +494,8 @@ const char* const kCaveats =
     "- 2 threads / 2 ranks need both cores; with a load average above 2 they measure the contention, not the "
     "code. With libgomp's default (spinning) wait policy a nice'd 2-thread run loses a whole time slice at "
     "each of the ~6 barriers per step when another process holds a core (up to 100x slower); "
-    "OMP_WAIT_POLICY=passive avoids most of that.\n"
+    "OMP_WAIT_POLICY=passive avoids that but pays a futex wake-up per loop even on a free machine (1.4-3x "
+    "here); GOMP_SPINCOUNT=1000, the \"spin\" runs, is close to the better of the two either way.\n"
     "- Runs stop early after --max-wall seconds (default 20; LAMMPS: `timer timeout`) and are rated on the "
     "steps done; the KE comparison is printed only for runs that completed.\n"
     "- The last column of the split table compares the mean KE per grain after the run: the two programs "
@@ -632,10 +633,10 @@ std::string fmt(const char* f, double x) {
 
 struct Row {
   Spec spec;
-  std::map<std::string, std::vector<double>> ours1, ours2, ours2p;  // key -> samples (2p: OMP_WAIT_POLICY=passive)
+  std::map<std::string, std::vector<double>> ours1, ours2, ours2s;  // key -> samples (2s: GOMP_SPINCOUNT=1000)
   std::map<std::string, std::vector<double>> ours1n, ours2n;        // the same without the energy audit
   std::map<std::string, std::vector<double>> lmp1, lmp2;
-  long rss_ours1 = 0, rss_ours2 = 0, rss_ours2p = 0, rss_ours1n = 0, rss_ours2n = 0, rss_lmp1 = 0, rss_lmp2 = 0;
+  long rss_ours1 = 0, rss_ours2 = 0, rss_ours2s = 0, rss_ours1n = 0, rss_ours2n = 0, rss_lmp1 = 0, rss_lmp2 = 0;
   std::string load_before, load_after;
   std::int64_t steps = 0;
 };
@@ -674,14 +675,15 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       // The 1-thread and 1-rank runs of a repetition share one CPU (cpu_of), so that their ratio compares the
       // programs and not the CPUs: on this virtual machine one vCPU can run 25% slower than the other for minutes.
       // 1 thread, the same without the energy audit, 2 threads, the same without the audit, 2 threads with
-      // OMP_WAIT_POLICY=passive: each audit-off run next to its audit-on one, so both see the same load.
+      // GOMP_SPINCOUNT=1000 (what pipeline/run_one.sh sets for multi-threaded runs): each audit-off run next to its
+      // audit-on one, so both see the same load.
       for (int variant : {1, 4, 2, 5, 3}) {
         const int t = variant == 1 || variant == 4 ? 1 : 2;
-        const bool passive = variant == 3, audit = variant <= 3;
-        const std::string log = work + "/logs/" + sp.name + "_ours" + std::to_string(t) + (passive ? "p" : "") +
+        const bool spin = variant == 3, audit = variant <= 3;
+        const std::string log = work + "/logs/" + sp.name + "_ours" + std::to_string(t) + (spin ? "s" : "") +
                                 (audit ? "" : "n") + "_" + std::to_string(rep) + ".log";
         std::vector<std::pair<std::string, std::string>> env;
-        if (passive) env.emplace_back("OMP_WAIT_POLICY", "passive");
+        if (spin) env.emplace_back("GOMP_SPINCOUNT", "1000");
         std::vector<std::string> args = {self, "--run", file, "--threads", std::to_string(t), "--steps",
                                          std::to_string(row.steps), "--max-wall", std::to_string(max_wall)};
         if (!audit) args.push_back("--no-audit");
@@ -693,18 +695,18 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         }
         auto& dst = variant == 1   ? row.ours1
                     : variant == 2 ? row.ours2
-                    : variant == 3 ? row.ours2p
+                    : variant == 3 ? row.ours2s
                     : variant == 4 ? row.ours1n
                                    : row.ours2n;
         for (const auto& [k, v] : kv) dst[k].push_back(v);
         long& rss = variant == 1   ? row.rss_ours1
                     : variant == 2 ? row.rss_ours2
-                    : variant == 3 ? row.rss_ours2p
+                    : variant == 3 ? row.rss_ours2s
                     : variant == 4 ? row.rss_ours1n
                                    : row.rss_ours2n;
         rss = std::max(rss, r.rss_kb);
         std::fprintf(stderr, "bench: %-10s ours   %d thread%s%s rep %d: %.3e particle-steps/s\n", sp.name.c_str(), t,
-                     t == 1 ? " " : "s", passive ? " (passive)" : audit ? "          " : " no audit ", rep + 1,
+                     t == 1 ? " " : "s", spin ? " (spin 1e3)" : audit ? "          " : " no audit ", rep + 1,
                      kv["pss"]);
       }
       if (!lammps) continue;
@@ -739,21 +741,22 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     return it == m.end() ? NAN : median(it->second);
   };
   std::ostringstream t;
-  t << "| workload | N | steps/rep | ours 1 thr | ours 2 thr | ours 2 thr passive | LAMMPS 1 rank | LAMMPS 2 ranks | "
-       "ours/LAMMPS 1 | ours/LAMMPS 2 | ours passive/LAMMPS 2 | ours 1->2 | ours 1->2 passive | LAMMPS 1->2 |\n"
+  t << "| workload | N | steps/rep | ours 1 thr | ours 2 thr | ours 2 thr spin | LAMMPS 1 rank | LAMMPS 2 ranks | "
+       "ours/LAMMPS 1 | ours/LAMMPS 2 | ours spin/LAMMPS 2 | ours 1->2 | ours 1->2 spin | LAMMPS 1->2 |\n"
        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& r : rows) {
-    const double o1 = med(r.ours1, "pss"), o2 = med(r.ours2, "pss"), o2p = med(r.ours2p, "pss"),
+    const double o1 = med(r.ours1, "pss"), o2 = med(r.ours2, "pss"), o2s = med(r.ours2s, "pss"),
                  l1 = med(r.lmp1, "pss"), l2 = med(r.lmp2, "pss");
     t << "| " << r.spec.name << " | " << r.spec.n << " | " << r.steps << " | " << fmt("%.3e", o1) << " | "
-      << fmt("%.3e", o2) << " | " << fmt("%.3e", o2p) << " | " << fmt("%.3e", l1) << " | " << fmt("%.3e", l2)
-      << " | " << fmt("%.2f", o1 / l1) << " | " << fmt("%.2f", o2 / l2) << " | " << fmt("%.2f", o2p / l2) << " | "
-      << fmt("%.2f", o2 / o1) << " | " << fmt("%.2f", o2p / o1) << " | " << fmt("%.2f", l2 / l1) << " |\n";
+      << fmt("%.3e", o2) << " | " << fmt("%.3e", o2s) << " | " << fmt("%.3e", l1) << " | " << fmt("%.3e", l2)
+      << " | " << fmt("%.2f", o1 / l1) << " | " << fmt("%.2f", o2 / l2) << " | " << fmt("%.2f", o2s / l2) << " | "
+      << fmt("%.2f", o2 / o1) << " | " << fmt("%.2f", o2s / o1) << " | " << fmt("%.2f", l2 / l1) << " |\n";
   }
   t << "\nParticle-steps per second (grains × steps / wall time of the stepping loop; bed spheres not counted), "
        "medians of "
-    << reps << " repetitions. \"passive\": the same binary run with OMP_WAIT_POLICY=passive (threads sleep at "
-       "barriers instead of spinning; matters when the cores are shared). \"ours\" computes the energy audit; the "
+    << reps << " repetitions. \"spin\": the same binary run with GOMP_SPINCOUNT=1000 (threads spin 1000 times at "
+       "a barrier, then sleep, instead of libgomp's 3e5; what the pipeline sets for multi-threaded runs; matters "
+       "when the cores are shared). \"ours\" computes the energy audit; the "
        "table below has our runs without it.\n\n";
   // LAMMPS computes no energy audit: our runs with run.energy_audit = false are the like-for-like comparison.
   t << "| workload | ours 1 thr, audit on | audit off | off/on | LAMMPS 1 rank | ours off/LAMMPS 1 | ours 2 thr, "
@@ -770,7 +773,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   t << "\nThe same units and medians; \"audit off\": `--run ... --no-audit` (scene key run.energy_audit = false: "
        "no dissipation, elastic energy or residual is computed; the trajectory is bitwise the same).\n\n";
   t << "| workload | ours 1 thr: neighbour / forces / integration (s per 1000 steps) | ours 1 thr audit off: same | "
-       "ours 2 thr: same | ours 2 thr passive: same | "
+       "ours 2 thr: same | ours 2 thr spin: same | "
        "ours rebuilds | contacts | LAMMPS 1 rank: Pair / Neigh / Comm / Modify+Other (s per 1000 steps) | "
        "LAMMPS rebuilds | KE/grain at the end, ours / LAMMPS |\n|---|---|---|---|---|---:|---:|---|---:|---|\n";
   for (const auto& r : rows) {
@@ -780,7 +783,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
              fmt("%.3f", med(m, "int") * k1);
     };
     t << "| " << r.spec.name << " | " << split(r.ours1) << " | " << split(r.ours1n) << " | " << split(r.ours2) << " | "
-      << split(r.ours2p) << " | "
+      << split(r.ours2s) << " | "
       << fmt("%.0f", med(r.ours1, "rebuilds")) << " | " << fmt("%.0f", med(r.ours1, "contacts")) << " | "
       << fmt("%.3f", med(r.lmp1, "Pair") * k1) << " / " << fmt("%.3f", med(r.lmp1, "Neigh") * k1) << " / "
       << fmt("%.3f", med(r.lmp1, "Comm") * k1) << " / "
@@ -813,18 +816,18 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       for (std::size_t k = 0; k < std::min(on.size(), lm.size()); ++k)
         g << (k ? ", " : " ") << fmt("%.2f", on[k] / lm[k]) << " (CPU " << cpu_of(static_cast<int>(k)) << ")";
       g << "\n";
-      const double o2p = med(r.ours2p, "pss"), n2 = med(r.ours2n, "pss");
-      g << "- dense stage, ours 1 -> 2 threads = " << fmt("%.2f", o2 / o1) << " x default, " << fmt("%.2f", o2p / o1)
-        << " x with OMP_WAIT_POLICY=passive, " << fmt("%.2f", n2 / n1)
+      const double o2s = med(r.ours2s, "pss"), n2 = med(r.ours2n, "pss");
+      g << "- dense stage, ours 1 -> 2 threads = " << fmt("%.2f", o2 / o1) << " x default, " << fmt("%.2f", o2s / o1)
+        << " x with GOMP_SPINCOUNT=1000, " << fmt("%.2f", n2 / n1)
         << " x without the energy audit (goal >= 1.8): " << (n2 / n1 >= 1.8 ? "met" : "NOT met")
         << " without the audit (the variant the figure profiles run), " << (o2 / o1 >= 1.8 ? "met" : "NOT met")
         << " with it\n";
       // The figure profiles run without the audit (pipeline/profiles/*.profile), so the paper run's rate is the
       // best of all variants.
-      const double best = std::max({o1, o2, o2p, n1, n2});
+      const double best = std::max({o1, o2, o2s, n1, n2});
       const double hours = 20000.0 * 5e6 / best / 3600.0;
       g << "- full paper run (N = 20000, 5e6 steps) at the best dense-stage rate ("
-        << (best == o1 ? "1 thread" : best == o2 ? "2 threads" : best == o2p ? "2 threads, passive"
+        << (best == o1 ? "1 thread" : best == o2 ? "2 threads" : best == o2s ? "2 threads, spin 1e3"
             : best == n1 ? "1 thread, audit off" : "2 threads, audit off")
         << "): " << fmt("%.2f", hours) << " h (goal < 1 h): " << (hours < 1 ? "met" : "NOT met") << "\n";
     }

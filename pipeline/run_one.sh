@@ -24,6 +24,13 @@ if [ -z "${THREADS:-}" ]; then
     *) THREADS=$(nproc) ;;
   esac
 fi
+# A multi-threaded settle waits for its threads several times a step. libgomp's default wait spins 3e5 times
+# first: a nice'd 2-thread run whose other core is busy took 25x as long as with OMP_WAIT_POLICY=passive, which
+# sleeps at once and costs 1.4-3x on a free machine. A short spin is close to the better of the two either way
+# (README, Speed). The user's own GOMP_SPINCOUNT or OMP_WAIT_POLICY wins; results do not depend on it.
+if [ "$THREADS" -gt 1 ] && [ -z "${GOMP_SPINCOUNT:-}" ] && [ -z "${OMP_WAIT_POLICY:-}" ]; then
+  export GOMP_SPINCOUNT=1000
+fi
 sha=$(basename "$dir")
 what=$(sed -n 's/^\(n\|cell\|seed\|phi_initial\|kn\|mu\|restitution\|ke_stop\) *= *\([^#]*\).*/\1=\2/p' "$dir/scene.toml" | tr -d ' ' | tr '\n' ' ')
 echo "[run] ${sha%"${sha#????????????}"} $what(threads $THREADS)"
