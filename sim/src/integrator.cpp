@@ -325,20 +325,7 @@ class SimulationImpl final : public Simulation {
   // close in memory. Depends on positions only (deterministic, thread-count independent). Everything indexed by
   // slot moves with the grain; the history keys are re-mapped (ξ_ji = −ξ_ij when a pair's order flips).
   void sort_grains() {
-    const Box b = s_.box;
-    const double h = 1.0 + skin_;
-    const int nx = std::max(1, static_cast<int>(b.lx / h)), ny = std::max(1, static_cast<int>(b.ly / h));
-    double zmin = INFINITY;
-    for (const auto& p : s_.pos) zmin = std::min(zmin, p.z);
-    std::vector<std::uint64_t> key(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      const Vec3& p = s_.pos[i];
-      double x = p.x - b.lx * std::floor(p.x / b.lx), y = p.y - b.ly * std::floor(p.y / b.ly);
-      const auto cx = static_cast<std::uint64_t>(std::min(nx - 1, std::max(0, static_cast<int>(x / (b.lx / nx)))));
-      const auto cy = static_cast<std::uint64_t>(std::min(ny - 1, std::max(0, static_cast<int>(y / (b.ly / ny)))));
-      const auto cz = static_cast<std::uint64_t>(std::min(1e9, std::max(0.0, (p.z - zmin) / h)));
-      key[i] = (cz * static_cast<std::uint64_t>(ny) + cy) * static_cast<std::uint64_t>(nx) + cx;
-    }
+    const std::vector<std::uint64_t> key = cell_order_keys(s_, skin_);
     std::vector<std::uint32_t> order(n_);  // new slot → old slot
     // By key, ties (same cell) by old slot: a total order, so the sort is deterministic. A counting sort over the
     // cells (stable: old slots in increasing order within a cell) is that order in O(N + cells); a grain flung far

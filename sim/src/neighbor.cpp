@@ -39,16 +39,15 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   const int nx = std::max(1, static_cast<int>(s.box.lx / cutoff));
   const int ny = std::max(1, static_cast<int>(s.box.ly / cutoff));
   // Cap the cell count: a grain flung far above the pile must not allocate a huge grid.
-  const double zspan = std::max(zmax, zmin_grains) - std::min(zmin_grains, zmin_bed);
+  const double zlow = std::min(zmin_grains, zmin_bed);
   const double max_cells_z = std::max(4.0, 4.0e6 / (nx * ny));
-  const double hz = std::max(cutoff, zspan / max_cells_z);
-  // Layers start a whole number of layers below the lowest grain, so that they are those by which the
-  // simulation orders its grains (cell order from the lowest grain, layers of 1 + skin: SimulationImpl::
-  // sort_grains): then the cells before a grain's own hold only lower grain numbers and the search skips them
-  // (below). The list itself does not depend on the grid.
-  const double zmin = std::isfinite(zmin_grains) && zmin_bed < zmin_grains
-                          ? zmin_grains - std::ceil((zmin_grains - zmin_bed) / hz) * hz
-                          : std::min(zmin_grains, zmin_bed);
+  const double hz = std::max(cutoff, (zmax - zlow) / max_cells_z);
+  // Layers start a whole number of layers below the lowest grain, on the boundaries of cell_order_keys() (by
+  // which the simulation orders its grains): then the cells before a grain's own hold only lower grain numbers and
+  // the search skips them (below). The list itself does not depend on the grid.
+  const double zmin =
+      std::isfinite(zmin_grains) && zmin_bed < zmin_grains ? zmin_grains - std::ceil((zmin_grains - zmin_bed) / hz) * hz
+                                                           : zlow;
   const int nz = std::max(1, static_cast<int>((zmax - zmin) / hz) + 1);
   const double hx = s.box.lx / nx, hy = s.box.ly / ny;
   const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
@@ -217,6 +216,24 @@ bool NeighborList::needs_rebuild(const State& s, double skin) const {
   for (std::size_t i = 0; i < n; ++i)
     if (norm2(s.pos[i] - pos_at_build[i]) > lim2) flag = 1;
   return flag != 0;
+}
+
+std::vector<std::uint64_t> cell_order_keys(const State& s, double skin) {
+  const Box b = s.box;
+  const double h = 1.0 + skin;
+  const int nx = std::max(1, static_cast<int>(b.lx / h)), ny = std::max(1, static_cast<int>(b.ly / h));
+  double zmin = INFINITY;
+  for (const auto& p : s.pos) zmin = std::min(zmin, p.z);
+  std::vector<std::uint64_t> key(s.pos.size());
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    const Vec3& p = s.pos[i];
+    double x = p.x - b.lx * std::floor(p.x / b.lx), y = p.y - b.ly * std::floor(p.y / b.ly);
+    const auto cx = static_cast<std::uint64_t>(std::min(nx - 1, std::max(0, static_cast<int>(x / (b.lx / nx)))));
+    const auto cy = static_cast<std::uint64_t>(std::min(ny - 1, std::max(0, static_cast<int>(y / (b.ly / ny)))));
+    const auto cz = static_cast<std::uint64_t>(std::min(1e9, std::max(0.0, (p.z - zmin) / h)));
+    key[i] = (cz * static_cast<std::uint64_t>(ny) + cy) * static_cast<std::uint64_t>(nx) + cx;
+  }
+  return key;
 }
 
 std::vector<std::uint64_t> brute_force_pairs(const State& s, double cutoff) {

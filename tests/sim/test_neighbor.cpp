@@ -48,24 +48,14 @@ TEST(NeighborList, EqualsBruteForceOnRandomPeriodicConfigurations) {
   }
 }
 
-// The grains renumbered in the simulation's cell order (SimulationImpl::sort_grains: layers of 1 + skin from the
-// lowest grain, then y, then x cells of the list's width; ties by number).
+// The grains renumbered in the simulation's cell order (cell_order_keys, ties by number: SimulationImpl::sort_grains).
 State cell_ordered(const State& s, double skin) {
-  const double h = 1.0 + skin;
-  const int nx = std::max(1, static_cast<int>(s.box.lx / h)), ny = std::max(1, static_cast<int>(s.box.ly / h));
-  double zmin = INFINITY;
-  for (const auto& p : s.pos) zmin = std::min(zmin, p.z);
-  std::vector<std::pair<std::uint64_t, std::size_t>> key;
-  for (std::size_t i = 0; i < s.pos.size(); ++i) {
-    const Vec3& p = s.pos[i];
-    const auto cx = static_cast<std::uint64_t>(std::min(nx - 1, static_cast<int>(p.x / (s.box.lx / nx))));
-    const auto cy = static_cast<std::uint64_t>(std::min(ny - 1, static_cast<int>(p.y / (s.box.ly / ny))));
-    const auto cz = static_cast<std::uint64_t>((p.z - zmin) / h);
-    key.emplace_back((cz * ny + cy) * nx + cx, i);
-  }
-  std::sort(key.begin(), key.end());
+  const std::vector<std::uint64_t> key = cell_order_keys(s, skin);
+  std::vector<std::size_t> order(key.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
   State o = s;
-  for (std::size_t i = 0; i < key.size(); ++i) o.pos[i] = s.pos[key[i].second];
+  for (std::size_t i = 0; i < order.size(); ++i) o.pos[i] = s.pos[order[i]];
   return o;
 }
 

@@ -43,6 +43,12 @@ inline Vec3 min_image(Vec3 d, const Box& b) {
   return d;
 }
 
+// The grains' cell-order keys: cells of side ≥ 1 + skin (the list's x, y cells), layers of 1 + skin from the
+// lowest grain, key = (layer · ny + cy) · nx + cx. The simulation stores grains sorted by these keys
+// (SimulationImpl::sort_grains), and NeighborList::build lays its layers on the same boundaries, so that the
+// cells before a grain's own hold only lower numbers and its search skips them.
+std::vector<std::uint64_t> cell_order_keys(const State& s, double skin);
+
 // O(N²) reference search (tests): sorted keys of all pairs closer than `cutoff`.
 std::vector<std::uint64_t> brute_force_pairs(const State& s, double cutoff);
 
