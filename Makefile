@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 PRESET ?= release
 export BUILD
 
-.PHONY: all setup build test test-all test-unit figures clean format
+.PHONY: all setup build test test-all test-unit figures clean format format-check
 all: build
 
 setup:
@@ -25,8 +25,13 @@ test-unit: build
 test-all: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 7200
 
+# C++ sources in the style of .clang-format (clang-format 14, Debian's clang-format package).
+CXX_SOURCES = $$(git ls-files '*.cpp' '*.hpp' '*.inc')
 format:
-	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
+	clang-format -i $(CXX_SOURCES)
+
+format-check:
+	clang-format --dry-run -Werror $(CXX_SOURCES)
 
 clean:
 	rm -rf $(BUILD)

@@ -19,15 +19,15 @@
 //
 // Model and parameters (identical for both programs): Hooke, k_n = 2e5 mg/d, k_t = 2/7 k_n, ε = 0.88
 // (γ_n by Eqs. 4-5 with m_eff = m/2, γ_t = γ_n/2), μ = 0.5 (μ = 0 for the frictionless workload relax20k, which
-// our simulator runs as its frictionless variant and LAMMPS as the same pair style with xmu = 0), δt = 1e-4 √(d/g) exactly
-// (run.dt_factor = 1e-4·√(2e5)), skin 0.1 d, g = 1, bed spheres frozen (m_eff = m against the bed in both).
+// our simulator runs as its frictionless variant and LAMMPS as the same pair style with xmu = 0), δt = 1e-4 √(d/g)
+// exactly (run.dt_factor = 1e-4·√(2e5)), skin 0.1 d, g = 1, bed spheres frozen (m_eff = m against the bed in both).
 // Both programs start from the same positions, velocities and spins with zero tangential history.
+#include <fcntl.h>
 #include <hdf5.h>
 #include <omp.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <fcntl.h>
-#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -42,8 +42,8 @@
 #include <iostream>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <span>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -98,7 +98,7 @@ std::string pair_kernel_in_use() {
 // omega [N][3] (empty for μ = 0), bed [Nb][3]; the reference file adds final_pos [N][3] and attribute steps).
 struct Workload {
   dem::State state;
-  double mu = 0.5;  // the model's friction coefficient for this workload
+  double mu = 0.5;              // the model's friction coefficient for this workload
   std::vector<Vec3> final_pos;  // reference only
   std::int64_t ref_steps = 0;
   std::map<std::string, std::string> notes;
@@ -254,9 +254,12 @@ std::vector<Spec> specs() {
       {"dense20k", "(a) dense settled pile, N = 20000, 20 x 20", 20000, 20.0, 2000},
       {"dilute20k", "(b) dilute falling gas, N = 20000, 20 x 20, phi_i = 0.13, v = -5 z", 20000, 20.0, 2000},
       {"dense2k", "(c) dense pile, N = 2000, 6.32 x 6.32", 2000, 20.0 * std::sqrt(0.1), 10000},
-      {"dense200k", "(c) dense pile, N = 200000, 63.2 x 63.2 (N = 2000 pile tiled 10 x 10, grains renumbered at random)", 200000,
+      {"dense200k",
+       "(c) dense pile, N = 200000, 63.2 x 63.2 (N = 2000 pile tiled 10 x 10, grains renumbered at random)", 200000,
        20.0 * std::sqrt(10.0), 200},
-      {"relax20k", "(d) relaxing frictionless pile, N = 20000, 20 x 20, mu = 0, from phi_i = 0.13 at KE/grain 0.15 (the stage after the fall)",
+      {"relax20k",
+       "(d) relaxing frictionless pile, N = 20000, 20 x 20, mu = 0, from phi_i = 0.13 at KE/grain 0.15 (the stage "
+       "after the fall)",
        20000, 20.0, 2000, 0.0},
   };
 }
@@ -472,13 +475,14 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
   steps = done;
   const auto t = sim->timing();
   const double n = static_cast<double>(sim->state().n);
-  std::printf("RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
-              "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld\n",
-              wall, n * static_cast<double>(steps) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
-              t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
-              static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(),
-              max_rss_kb(), omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0,
-              static_cast<long long>(t.active_builds - t_before.active_builds));
+  std::printf(
+      "RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
+      "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld\n",
+      wall, n * static_cast<double>(steps) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
+      t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
+      static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(),
+      omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0,
+      static_cast<long long>(t.active_builds - t_before.active_builds));
   return 0;
 }
 
@@ -588,8 +592,7 @@ std::map<std::string, double> parse_lammps(const std::string& out) {
   const auto q = out.find("Per MPI rank memory allocation");
   if (q != std::string::npos) {
     double a = 0, b = 0, c = 0;
-    if (std::sscanf(out.c_str() + q, "Per MPI rank memory allocation (min/avg/max) = %lf | %lf | %lf", &a, &b, &c) ==
-        3)
+    if (std::sscanf(out.c_str() + q, "Per MPI rank memory allocation (min/avg/max) = %lf | %lf | %lf", &a, &b, &c) == 3)
       m["mem_mb"] = c;
   }
   // Last thermo line before the loop summary: step atoms KE_trans KE_rot (totals over grains).
@@ -599,7 +602,8 @@ std::map<std::string, double> parse_lammps(const std::string& out) {
     if (ls2 != std::string::npos) {
       long st = 0, at = 0;
       double tk = 0, rk = 0;
-      if (std::sscanf(out.c_str() + ls2 + 1, "%ld %ld %lf %lf", &st, &at, &tk, &rk) == 4 && st == steps) m["ke_total"] = tk + rk;
+      if (std::sscanf(out.c_str() + ls2 + 1, "%ld %ld %lf %lf", &st, &at, &tk, &rk) == 4 && st == steps)
+        m["ke_total"] = tk + rk;
     }
   }
   const auto nb = out.find("Neighbor list builds = ");
@@ -684,8 +688,15 @@ int driver(const std::string& self, const std::string& work, int reps, const std
                                 (audit ? "" : "n") + "_" + std::to_string(rep) + ".log";
         std::vector<std::pair<std::string, std::string>> env;
         if (spin) env.emplace_back("GOMP_SPINCOUNT", "1000");
-        std::vector<std::string> args = {self, "--run", file, "--threads", std::to_string(t), "--steps",
-                                         std::to_string(row.steps), "--max-wall", std::to_string(max_wall)};
+        std::vector<std::string> args = {self,
+                                         "--run",
+                                         file,
+                                         "--threads",
+                                         std::to_string(t),
+                                         "--steps",
+                                         std::to_string(row.steps),
+                                         "--max-wall",
+                                         std::to_string(max_wall)};
         if (!audit) args.push_back("--no-audit");
         auto r = run_child(args, log, env, t == 1 ? cpu_of(rep) : -1);
         auto kv = parse_kv(r.out);
@@ -706,17 +717,44 @@ int driver(const std::string& self, const std::string& work, int reps, const std
                                    : row.rss_ours2n;
         rss = std::max(rss, r.rss_kb);
         std::fprintf(stderr, "bench: %-10s ours   %d thread%s%s rep %d: %.3e particle-steps/s\n", sp.name.c_str(), t,
-                     t == 1 ? " " : "s", spin ? " (spin 1e3)" : audit ? "          " : " no audit ", rep + 1,
-                     kv["pss"]);
+                     t == 1 ? " " : "s",
+                     spin    ? " (spin 1e3)"
+                     : audit ? "          "
+                             : " no audit ",
+                     rep + 1, kv["pss"]);
       }
       if (!lammps) continue;
       for (int p : {1, 2}) {
-        const std::string log = work + "/logs/" + sp.name + "_lammps" + std::to_string(p) + "_" + std::to_string(rep) + ".log";
-        auto r = run_child({mpirun, "--allow-run-as-root", "--bind-to", "none", "-np", std::to_string(p), lmp, "-in",
-                            work + "/lammps/in.bench", "-var", "data", data, "-var", "steps", std::to_string(row.steps),
-                            "-var", "newton", newton, "-var", "tmax", std::to_string(static_cast<int>(max_wall)),
-                            "-var", "xmu", fmt("%.17g", sp.mu),
-                            "-log", "none", "-echo", "none"},
+        const std::string log =
+            work + "/logs/" + sp.name + "_lammps" + std::to_string(p) + "_" + std::to_string(rep) + ".log";
+        auto r = run_child({mpirun,
+                            "--allow-run-as-root",
+                            "--bind-to",
+                            "none",
+                            "-np",
+                            std::to_string(p),
+                            lmp,
+                            "-in",
+                            work + "/lammps/in.bench",
+                            "-var",
+                            "data",
+                            data,
+                            "-var",
+                            "steps",
+                            std::to_string(row.steps),
+                            "-var",
+                            "newton",
+                            newton,
+                            "-var",
+                            "tmax",
+                            std::to_string(static_cast<int>(max_wall)),
+                            "-var",
+                            "xmu",
+                            fmt("%.17g", sp.mu),
+                            "-log",
+                            "none",
+                            "-echo",
+                            "none"},
                            log, {}, p == 1 ? cpu_of(rep) : -1);
         auto kv = parse_lammps(r.out);
         if (r.rc != 0 || !kv.count("wall")) {
@@ -727,8 +765,8 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         auto& dst = p == 1 ? row.lmp1 : row.lmp2;
         for (const auto& [k, v] : kv) dst[k].push_back(v);
         (p == 1 ? row.rss_lmp1 : row.rss_lmp2) = std::max(p == 1 ? row.rss_lmp1 : row.rss_lmp2, r.rss_kb);
-        std::fprintf(stderr, "bench: %-10s LAMMPS %d rank%s              rep %d: %.3e particle-steps/s\n", sp.name.c_str(), p,
-                     p == 1 ? " " : "s", rep + 1, kv["pss"]);
+        std::fprintf(stderr, "bench: %-10s LAMMPS %d rank%s              rep %d: %.3e particle-steps/s\n",
+                     sp.name.c_str(), p, p == 1 ? " " : "s", rep + 1, kv["pss"]);
       }
     }
     row.load_after = sh("cat /proc/loadavg");
@@ -748,13 +786,14 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     const double o1 = med(r.ours1, "pss"), o2 = med(r.ours2, "pss"), o2s = med(r.ours2s, "pss"),
                  l1 = med(r.lmp1, "pss"), l2 = med(r.lmp2, "pss");
     t << "| " << r.spec.name << " | " << r.spec.n << " | " << r.steps << " | " << fmt("%.3e", o1) << " | "
-      << fmt("%.3e", o2) << " | " << fmt("%.3e", o2s) << " | " << fmt("%.3e", l1) << " | " << fmt("%.3e", l2)
-      << " | " << fmt("%.2f", o1 / l1) << " | " << fmt("%.2f", o2 / l2) << " | " << fmt("%.2f", o2s / l2) << " | "
+      << fmt("%.3e", o2) << " | " << fmt("%.3e", o2s) << " | " << fmt("%.3e", l1) << " | " << fmt("%.3e", l2) << " | "
+      << fmt("%.2f", o1 / l1) << " | " << fmt("%.2f", o2 / l2) << " | " << fmt("%.2f", o2s / l2) << " | "
       << fmt("%.2f", o2 / o1) << " | " << fmt("%.2f", o2s / o1) << " | " << fmt("%.2f", l2 / l1) << " |\n";
   }
   t << "\nParticle-steps per second (grains × steps / wall time of the stepping loop; bed spheres not counted), "
        "medians of "
-    << reps << " repetitions. \"spin\": the same binary run with GOMP_SPINCOUNT=1000 (threads spin 1000 times at "
+    << reps
+    << " repetitions. \"spin\": the same binary run with GOMP_SPINCOUNT=1000 (threads spin 1000 times at "
        "a barrier, then sleep, instead of libgomp's 3e5; what the pipeline sets for multi-threaded runs; matters "
        "when the cores are shared). \"ours\" computes the energy audit; the "
        "table below has our runs without it.\n\n";
@@ -783,10 +822,9 @@ int driver(const std::string& self, const std::string& work, int reps, const std
              fmt("%.3f", med(m, "int") * k1);
     };
     t << "| " << r.spec.name << " | " << split(r.ours1) << " | " << split(r.ours1n) << " | " << split(r.ours2) << " | "
-      << split(r.ours2s) << " | "
-      << fmt("%.0f", med(r.ours1, "rebuilds")) << " | " << fmt("%.0f", med(r.ours1, "contacts")) << " | "
-      << fmt("%.3f", med(r.lmp1, "Pair") * k1) << " / " << fmt("%.3f", med(r.lmp1, "Neigh") * k1) << " / "
-      << fmt("%.3f", med(r.lmp1, "Comm") * k1) << " / "
+      << split(r.ours2s) << " | " << fmt("%.0f", med(r.ours1, "rebuilds")) << " | "
+      << fmt("%.0f", med(r.ours1, "contacts")) << " | " << fmt("%.3f", med(r.lmp1, "Pair") * k1) << " / "
+      << fmt("%.3f", med(r.lmp1, "Neigh") * k1) << " / " << fmt("%.3f", med(r.lmp1, "Comm") * k1) << " / "
       << fmt("%.3f", (med(r.lmp1, "Modify") + med(r.lmp1, "Other") + med(r.lmp1, "Output")) * k1) << " | "
       << fmt("%.0f", med(r.lmp1, "rebuilds")) << " | " << fmt("%.4e", med(r.ours1, "ke")) << " / "
       << fmt("%.4e", med(r.lmp1, "ke_total") / static_cast<double>(r.spec.n)) << " |\n";
@@ -796,8 +834,8 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   for (const auto& r : rows)
     t << "| " << r.spec.name << " | " << fmt("%.1f MiB", r.rss_ours1 / 1024.0) << " | "
       << fmt("%.1f MiB", r.rss_ours2 / 1024.0) << " | " << fmt("%.1f MiB", r.rss_ours1n / 1024.0) << " | "
-      << fmt("%.1f MiB", r.rss_lmp1 / 1024.0) << " | "
-      << fmt("%.1f MiB", r.rss_lmp2 / 1024.0) << " | " << fmt("%.1f MB", med(r.lmp1, "mem_mb")) << " |\n";
+      << fmt("%.1f MiB", r.rss_lmp1 / 1024.0) << " | " << fmt("%.1f MiB", r.rss_lmp2 / 1024.0) << " | "
+      << fmt("%.1f MB", med(r.lmp1, "mem_mb")) << " |\n";
   t << "\n| workload | load average before | after |\n|---|---|---|\n";
   for (const auto& r : rows) t << "| " << r.spec.name << " | " << r.load_before << " | " << r.load_after << " |\n";
 
@@ -827,8 +865,11 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       const double best = std::max({o1, o2, o2s, n1, n2});
       const double hours = 20000.0 * 5e6 / best / 3600.0;
       g << "- full paper run (N = 20000, 5e6 steps) at the best dense-stage rate ("
-        << (best == o1 ? "1 thread" : best == o2 ? "2 threads" : best == o2s ? "2 threads, spin 1e3"
-            : best == n1 ? "1 thread, audit off" : "2 threads, audit off")
+        << (best == o1    ? "1 thread"
+            : best == o2  ? "2 threads"
+            : best == o2s ? "2 threads, spin 1e3"
+            : best == n1  ? "1 thread, audit off"
+                          : "2 threads, audit off")
         << "): " << fmt("%.2f", hours) << " h (goal < 1 h): " << (hours < 1 ? "met" : "NOT met") << "\n";
     }
   }
@@ -850,8 +891,8 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         << "; 200000 vs 2000: " << fmt("%.2f", c200 / c2) << "\n";
   }
 
-  const std::string machine = "nproc " + sh("nproc") + ", CPU: " +
-                              sh("grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'") + ", " +
+  const std::string machine = "nproc " + sh("nproc") +
+                              ", CPU: " + sh("grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'") + ", " +
                               sh("uname -sr") + ", " + sh("grep MemTotal /proc/meminfo | tr -s ' '");
   const char* simd_env = std::getenv("DEM_SIMD");
   const std::string kernel = pair_kernel_in_use() + " (DEM_SIMD=" + (simd_env ? simd_env : "unset") + ")";
@@ -873,7 +914,9 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       << "- LAMMPS: Debian `lammps` " << sh("dpkg-query -W -f '${Version}' lammps 2>/dev/null") << " ("
       << sh("lmp -h 2>/dev/null | grep -m1 'Large-scale' | sed 's/.*Simulator - //'") << "), `mpirun -np P`, newton "
       << newton << ", no OPENMP package in the Debian build\n\n"
-      << "## Figures\n\n" << t.str() << "\n## Goals\n\n" << g.str() << "\n"
+      << "## Figures\n\n"
+      << t.str() << "\n## Goals\n\n"
+      << g.str() << "\n"
       << "## Workloads (same files for both programs)\n\n";
     for (const auto& sp : specs()) o << "- `" << sp.name << "`: " << sp.what << "\n";
     o << "\nRecipes: see the comment above `struct Spec` in bench/bench_settle.cpp. Model: Hooke, k_n = 2e5, "
@@ -932,10 +975,11 @@ int trajectory_check(const std::string& ref, int threads, double tol, bool audit
     moved = std::max(moved, dem::norm(dem::min_image(w.final_pos[i] - w.state.pos[i], box)));
   std::printf("trajectory check: largest displacement of a grain in the reference run: %.3e d\n", moved);
   const bool ok = worst <= tol;
-  std::printf("trajectory check: %lld steps of N = %lld on %d thread(s), %s pair kernel, energy audit %s: "
-              "max |dx| = %.3e d (grain %zu), tolerance %.1e: %s\n",
-              static_cast<long long>(w.ref_steps), static_cast<long long>(w.state.n), threads, kernel.c_str(),
-              audit ? "on" : "off", worst, at, tol, ok ? "PASS" : "FAIL");
+  std::printf(
+      "trajectory check: %lld steps of N = %lld on %d thread(s), %s pair kernel, energy audit %s: "
+      "max |dx| = %.3e d (grain %zu), tolerance %.1e: %s\n",
+      static_cast<long long>(w.ref_steps), static_cast<long long>(w.state.n), threads, kernel.c_str(),
+      audit ? "on" : "off", worst, at, tol, ok ? "PASS" : "FAIL");
   return ok ? 0 : 1;
 }
 
@@ -958,7 +1002,8 @@ int main(int argc, char** argv) {
   std::string work = "build-bench", results, only, run_file, traj_write, traj_check, newton = "on", source;
   int reps = 3, threads = 0;
   std::int64_t steps = 1000;
-  double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1, active_hot_steps = -1;  // < 0: SimOptions' default
+  double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1,
+         active_hot_steps = -1;  // < 0: SimOptions' default
   bool lammps = true, prep_only = false, audit = true;
   std::ostringstream cmd;
   for (int i = 0; i < argc; ++i) cmd << (i ? " " : "") << argv[i];

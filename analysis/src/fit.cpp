@@ -25,7 +25,7 @@ using ModelFn = std::function<double(double x, const std::vector<double>& p, std
 struct Problem {
   const FitData* data;
   ModelFn model;
-  std::vector<double> all;       // full parameter vector; free entries overwritten from GSL's x
+  std::vector<double> all;        // full parameter vector; free entries overwritten from GSL's x
   std::vector<std::size_t> free;  // indices of the free parameters
   void load(const gsl_vector* x) {
     for (std::size_t k = 0; k < free.size(); ++k) all[free[k]] = gsl_vector_get(x, k);
@@ -64,10 +64,11 @@ struct GslFree {
 };
 
 void check_data(const FitData& d, std::size_t n_free, const FitOptions& opt, const std::string& model) {
-  if (d.x.size() != d.y.size() || d.x.size() != d.sigma.size()) throw InputError(model + ": x, y, sigma differ in length");
+  if (d.x.size() != d.y.size() || d.x.size() != d.sigma.size())
+    throw InputError(model + ": x, y, sigma differ in length");
   if (d.x.size() <= n_free)
-    throw InputError(model + ": too few points: " + std::to_string(d.x.size()) + " for " +
-                     std::to_string(n_free) + " free parameters (need at least " + std::to_string(n_free + 1) + ")");
+    throw InputError(model + ": too few points: " + std::to_string(d.x.size()) + " for " + std::to_string(n_free) +
+                     " free parameters (need at least " + std::to_string(n_free + 1) + ")");
   for (std::size_t i = 0; i < d.x.size(); ++i) {
     if (!std::isfinite(d.x[i]) || !std::isfinite(d.y[i])) throw InputError(model + ": non-finite data point");
     if (!opt.unit_weights && !(d.sigma[i] > 0 && std::isfinite(d.sigma[i])))
@@ -86,7 +87,8 @@ FitResult run_fit(const std::string& model_name, const std::vector<std::string>&
   check_data(d, p, opt, model_name);
 
   std::unique_ptr<gsl_vector, GslFree> w(gsl_vector_alloc(n)), x0(gsl_vector_alloc(p));
-  for (std::size_t i = 0; i < n; ++i) gsl_vector_set(w.get(), i, opt.unit_weights ? 1.0 : 1.0 / (d.sigma[i] * d.sigma[i]));
+  for (std::size_t i = 0; i < n; ++i)
+    gsl_vector_set(w.get(), i, opt.unit_weights ? 1.0 : 1.0 / (d.sigma[i] * d.sigma[i]));
   for (std::size_t k = 0; k < p; ++k) gsl_vector_set(x0.get(), k, p0[P.free[k]]);
 
   gsl_multifit_nlinear_fdf fdf{};
@@ -107,7 +109,7 @@ FitResult run_fit(const std::string& model_name, const std::vector<std::string>&
   int info = 0;
   const int status = gsl_multifit_nlinear_driver(static_cast<std::size_t>(opt.max_iter), 1e-12, 1e-12, 0.0, nullptr,
                                                  nullptr, &info, ws.get());
-  gsl_matrix* J = gsl_multifit_nlinear_jac(ws.get());  // weighted: √w_i ∂f_i/∂p
+  gsl_matrix* J = gsl_multifit_nlinear_jac(ws.get());       // weighted: √w_i ∂f_i/∂p
   gsl_vector* f = gsl_multifit_nlinear_residual(ws.get());  // weighted residuals
   gsl_vector* x = gsl_multifit_nlinear_position(ws.get());
   double chi2 = 0;
@@ -122,7 +124,8 @@ FitResult run_fit(const std::string& model_name, const std::vector<std::string>&
       for (std::size_t k = 0; k < p; ++k) {
         double g = 0;
         for (std::size_t i = 0; i < n; ++i) g += gsl_matrix_get(J, i, k) * gsl_vector_get(f, i);
-        if (std::abs(g) * std::max(1.0, std::abs(gsl_vector_get(x, k))) > 1e-6 * std::max(1.0, chi2)) stationary = false;
+        if (std::abs(g) * std::max(1.0, std::abs(gsl_vector_get(x, k))) > 1e-6 * std::max(1.0, chi2))
+          stationary = false;
       }
     }
     if (!stationary)
@@ -318,8 +321,9 @@ FitResult fit_rdf_poisson(const RdfBins& all, double lo, double hi, const FitOpt
   }
   if (!converged) throw FitError("rdf: the Poisson reweighting did not converge in 100 rounds");
   r.iterations = iterations;
-  r.method = "Poisson maximum likelihood on distinct-pair counts (iteratively reweighted GSL gsl_multifit_nlinear, "
-             "weights from the model)";
+  r.method =
+      "Poisson maximum likelihood on distinct-pair counts (iteratively reweighted GSL gsl_multifit_nlinear, "
+      "weights from the model)";
   double dev = 0;
   for (std::size_t k = 0; k < x.size(); ++k) {
     const double mu = pref * std::pow(x[k], -alpha) / s[k];
@@ -461,12 +465,12 @@ nlohmann::json profile_to_json(const ExponentProfile& p, const nlohmann::json& r
   out["chi2"] = p.chi2_min;
   out["dof"] = p.dof;
   out["chi2_dof"] = p.dof > 0 ? p.chi2_min / p.dof : NAN;
-  out["interval"] = {{"nsigma", p.nsigma},           {"delta_chi2", p.nsigma * p.nsigma},
-                     {"alpha_n_lo", p.lo},           {"alpha_n_hi", p.hi},
-                     {"lo_at_grid_edge", p.lo_at_edge}, {"hi_at_grid_edge", p.hi_at_edge}};
+  out["interval"] = {{"nsigma", p.nsigma}, {"delta_chi2", p.nsigma * p.nsigma}, {"alpha_n_lo", p.lo},
+                     {"alpha_n_hi", p.hi}, {"lo_at_grid_edge", p.lo_at_edge},   {"hi_at_grid_edge", p.hi_at_edge}};
   out["profile"] = {{"alpha_n", p.alpha}, {"chi2", p.chi2}};
-  out["method"] = "chi2 profile: z_inf and a by weighted linear least squares (weights 1/sigma^2) at each alpha_n of "
-                  "a log grid 0.01..4 (400 points)";
+  out["method"] =
+      "chi2 profile: z_inf and a by weighted linear least squares (weights 1/sigma^2) at each alpha_n of "
+      "a log grid 0.01..4 (400 points)";
   out["range"] = range;
   out["inputs"] = inputs;
   out["git_commit"] = build_info::git_commit;

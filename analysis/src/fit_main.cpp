@@ -139,8 +139,7 @@ int main(int argc, char** argv) {
       if (stiff && profile) {
         const auto [lo, hi] = std::minmax_element(d.x.begin(), d.x.end());
         const json rg = {{"variable", "kn"}, {"min", *lo}, {"max", *hi}, {"n_points", d.x.size()}};
-        const std::string text =
-            profile_to_json(profile_stiffness_exponent(d, nsigma, opt), rg, inputs).dump(1) + "\n";
+        const std::string text = profile_to_json(profile_stiffness_exponent(d, nsigma, opt), rg, inputs).dump(1) + "\n";
         if (output.empty()) std::cout << text;
         else write_file_atomic(output, text);
         return 0;

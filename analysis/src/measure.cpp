@@ -372,7 +372,8 @@ BulkRegion find_bulk_region(const Packing& pk, const MeasureOptions& opt) {
   const std::size_t n = pk.n_grains();
   if (!pk.bed.empty()) {
     B.bed_top = -INFINITY;
-    for (std::size_t k = 0; k < pk.bed.size(); ++k) B.bed_top = std::max(B.bed_top, pk.bed[k].z + 0.5 * pk.bed_diameter[k]);
+    for (std::size_t k = 0; k < pk.bed.size(); ++k)
+      B.bed_top = std::max(B.bed_top, pk.bed[k].z + 0.5 * pk.bed_diameter[k]);
   } else {
     B.bed_top = INFINITY;
     for (std::size_t k = 0; k < n; ++k) B.bed_top = std::min(B.bed_top, pk.grains[k].z - 0.5 * pk.grain_diameter[k]);
@@ -489,8 +490,7 @@ nlohmann::json measure_files(const std::vector<std::string>& paths, const Measur
   if (opt.blocks < 1) throw InputError("--blocks must be at least 1");
   if (!(opt.profile_bin > 0)) throw InputError("--profile-bin must be positive");
   if (!(opt.gr_dr > 0) || !(opt.gr_rmax > opt.gr_rmin) || !(opt.gr_rmin >= 0)) throw InputError("bad g(r) binning");
-  if (!(opt.gr_log_min > 0) || !(opt.gr_log_max > opt.gr_log_min) || opt.gr_log_max > 1.0 ||
-      opt.gr_log_per_decade < 1)
+  if (!(opt.gr_log_min > 0) || !(opt.gr_log_max > opt.gr_log_min) || opt.gr_log_max > 1.0 || opt.gr_log_per_decade < 1)
     throw InputError("bad logarithmic g(r) binning");
   if (opt.zeta_bins < 1 || opt.ftfn_bins < 1) throw InputError("histogram bin counts must be at least 1");
   if (opt.ftfn_max && !(*opt.ftfn_max > 0)) throw InputError("--ftfn-max must be positive");
@@ -657,8 +657,8 @@ nlohmann::json measure_files(const std::vector<std::string>& paths, const Measur
       fx.push_back((static_cast<double>(k) + 0.5) * wf);
       fp.push_back(nz > 0 ? fc[k] / (nz * wf) : kNaN);
     }
-    out["zeta"] = {{"x", zx}, {"p", zp}, {"p_over_max", zpm}, {"n_contacts", nz}, {"n_above_1", nab},
-                   {"n_fn_zero_skipped", nfz}};
+    out["zeta"] = {{"x", zx},          {"p", zp},          {"p_over_max", zpm},
+                   {"n_contacts", nz}, {"n_above_1", nab}, {"n_fn_zero_skipped", nfz}};
     out["zeta_fraction_ge_099"] = nz > 0 ? n99 / nz : kNaN;
     out["ft_over_fn"] = {{"x", fx}, {"p", fp}, {"max", fmax}, {"n_above_max", nfa}};
   } else {

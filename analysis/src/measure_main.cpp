@@ -17,8 +17,7 @@ int main(int argc, char** argv) {
   double ftfn_max = -1;
   bool series = false;
   MeasureOptions opt;
-  app.add_option("inputs", inputs, "simulator output files (several: runs of one parameter point, pooled)")
-      ->required();
+  app.add_option("inputs", inputs, "simulator output files (several: runs of one parameter point, pooled)")->required();
   app.add_option("-o,--output", output, "output JSON (default: standard output)");
   app.add_option("--bottom-margin", opt.bottom_margin, "bulk starts this far above the top of the bed, d")
       ->capture_default_str();
@@ -28,8 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--contacts", contacts, "contact list: 'pairs' (/contacts/pairs) or 'positions' (recomputed)")
       ->check(CLI::IsMember({"pairs", "positions"}))
       ->capture_default_str();
-  app.add_option("--rattler-min-contacts", rattler_min,
-                 "rattler threshold (default 4 for mu = 0, 2 for mu > 0)");
+  app.add_option("--rattler-min-contacts", rattler_min, "rattler threshold (default 4 for mu = 0, 2 for mu > 0)");
   app.add_option("--gr-dr", opt.gr_dr, "linear g(r) bin width, d")->capture_default_str();
   app.add_option("--gr-rmax", opt.gr_rmax, "linear g(r) upper end, d")->capture_default_str();
   app.add_option("--gr-log-per-decade", opt.gr_log_per_decade, "log g(r) bins per decade")->capture_default_str();

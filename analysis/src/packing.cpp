@@ -68,8 +68,8 @@ struct Reader {
     Handle d(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
     if (!d.ok()) fail("cannot open dataset " + name);
     auto sh = dims(d, name);
-    if (sh.size() != expect_shape.size()) fail(name + " has rank " + std::to_string(sh.size()) + ", expected " +
-                                               std::to_string(expect_shape.size()));
+    if (sh.size() != expect_shape.size())
+      fail(name + " has rank " + std::to_string(sh.size()) + ", expected " + std::to_string(expect_shape.size()));
     std::size_t count = 1;
     for (std::size_t k = 0; k < sh.size(); ++k) {
       if (expect_shape[k] >= 0 && sh[k] != static_cast<hsize_t>(expect_shape[k]))
@@ -90,8 +90,7 @@ struct Reader {
     Handle d(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
     if (!d.ok()) fail("cannot open dataset " + name);
     auto sh = dims(d, name);
-    if (sh.size() != 3 || sh[2] != 3 || sh[0] == 0)
-      fail(name + " must have shape [F][N][3] with F >= 1");
+    if (sh.size() != 3 || sh[2] != 3 || sh[0] == 0) fail(name + " must have shape [F][N][3] with F >= 1");
     n_out = static_cast<std::size_t>(sh[1]);
     std::vector<double> out(n_out * 3);
     if (n_out == 0) return out;
@@ -249,8 +248,8 @@ Packing read_packing(const std::string& path, std::vector<Frame>* frames) {
   pk.grain_diameter = r.read<double>("/particles/grains/diameter", H5T_NATIVE_DOUBLE, {static_cast<long>(n)});
   if (frames) {
     std::vector<hsize_t> fsh;
-    const auto all = r.read<double>("/particles/grains/position/value", H5T_NATIVE_DOUBLE,
-                                    {-1, static_cast<long>(n), 3}, &fsh);
+    const auto all =
+        r.read<double>("/particles/grains/position/value", H5T_NATIVE_DOUBLE, {-1, static_cast<long>(n), 3}, &fsh);
     const long nf = static_cast<long>(fsh[0]);
     const auto fstep = r.read<long long>("/particles/grains/position/step", H5T_NATIVE_LLONG, {nf});
     const auto ftime = r.read<double>("/particles/grains/position/time", H5T_NATIVE_DOUBLE, {nf});

@@ -11,13 +11,12 @@
 // It reads the file only through the documented layout, never the simulator's code.
 #include <hdf5.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -127,7 +126,8 @@ herr_t attr_cb(hid_t loc, const char* name, const H5A_info_t*, void* op) {
         j[name] = std::string(buf.data(), strnlen(buf.data(), sz));
       } else {
         nlohmann::json arr = nlohmann::json::array();
-        for (hssize_t i = 0; i < n; ++i) arr.push_back(std::string(buf.data() + i * sz, strnlen(buf.data() + i * sz, sz)));
+        for (hssize_t i = 0; i < n; ++i)
+          arr.push_back(std::string(buf.data() + i * sz, strnlen(buf.data() + i * sz, sz)));
         j[name] = arr;
       }
       H5Tclose(mt);
@@ -222,8 +222,8 @@ int cmd_lammps(const std::string& path, const std::string& out, bool all) {
     o << "ITEM: BOX BOUNDS pp pp ff\n0 " << edges[0] << "\n0 " << edges[1] << "\n" << zlo << " " << zhi << "\n";
     o << "ITEM: ATOMS id type x y z vx vy vz radius\n";
     for (hsize_t i = 0; i < N; ++i)
-      o << i + 1 << " 1 " << x[i * 3] << " " << x[i * 3 + 1] << " " << x[i * 3 + 2] << " " << v[i * 3] << " " << v[i * 3 + 1]
-        << " " << v[i * 3 + 2] << " " << 0.5 * (i < diam.size() ? diam[i] : 1.0) << "\n";
+      o << i + 1 << " 1 " << x[i * 3] << " " << x[i * 3 + 1] << " " << x[i * 3 + 2] << " " << v[i * 3] << " "
+        << v[i * 3 + 1] << " " << v[i * 3 + 2] << " " << 0.5 * (i < diam.size() ? diam[i] : 1.0) << "\n";
     for (size_t b = 0; b < Nb; ++b)
       o << N + b + 1 << " 2 " << bed[b * 3] << " " << bed[b * 3 + 1] << " " << bed[b * 3 + 2] << " 0 0 0 "
         << 0.5 * bdiam[b] << "\n";
@@ -248,8 +248,8 @@ int cmd_xdmf(const std::string& path, const std::string& out) {
     o << "        <Attribute Name=\"" << name << "\" AttributeType=\"Vector\" Center=\"Node\">\n"
       << "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << N << " 3\" Type=\"HyperSlab\">\n"
       << "            <DataItem Dimensions=\"3 3\" Format=\"XML\">" << fr << " 0 0  1 1 1  1 " << N << " 3</DataItem>\n"
-      << "            <DataItem Dimensions=\"" << F << " " << N << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
-      << h5 << ":" << ds << "</DataItem>\n"
+      << "            <DataItem Dimensions=\"" << F << " " << N
+      << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << ds << "</DataItem>\n"
       << "          </DataItem>\n        </Attribute>\n";
   };
   o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n";
@@ -261,8 +261,9 @@ int cmd_xdmf(const std::string& path, const std::string& out) {
       << "        <Geometry GeometryType=\"XYZ\">\n"
       << "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << N << " 3\" Type=\"HyperSlab\">\n"
       << "            <DataItem Dimensions=\"3 3\" Format=\"XML\">" << fr << " 0 0  1 1 1  1 " << N << " 3</DataItem>\n"
-      << "            <DataItem Dimensions=\"" << F << " " << N << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
-      << h5 << ":/particles/grains/position/value</DataItem>\n"
+      << "            <DataItem Dimensions=\"" << F << " " << N
+      << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5
+      << ":/particles/grains/position/value</DataItem>\n"
       << "          </DataItem>\n        </Geometry>\n";
     if (vel) slab("/particles/grains/velocity/value", fr, "velocity");
     o << "        <Attribute Name=\"diameter\" AttributeType=\"Scalar\" Center=\"Node\">\n"

@@ -106,8 +106,8 @@ void attr_ints(hid_t obj, const char* name, const std::vector<std::int32_t>& v) 
 }
 
 // H5MD time-dependent element: group with value [F][N][3], step [F], time [F].
-void write_element(hid_t parent, const char* name, const std::vector<Frame>& frames,
-                   std::vector<Vec3> Frame::*member, std::size_t n) {
+void write_element(hid_t parent, const char* name, const std::vector<Frame>& frames, std::vector<Vec3> Frame::*member,
+                   std::size_t n) {
   H g(make_group(parent, name), H5Gclose);
   std::vector<double> buf;
   buf.reserve(frames.size() * n * 3);
@@ -236,8 +236,7 @@ void write_file(hid_t file, const OutputData& d) {
       if (const auto* s = std::get_if<std::string>(&v)) attr_string(par, k.c_str(), *s);
       else if (const auto* x = std::get_if<double>(&v))
         attr_scalar<double>(par, k.c_str(), H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, *x);
-      else
-        attr_scalar<std::int64_t>(par, k.c_str(), H5T_NATIVE_INT64, H5T_STD_I64LE, std::get<std::int64_t>(v));
+      else attr_scalar<std::int64_t>(par, k.c_str(), H5T_NATIVE_INT64, H5T_STD_I64LE, std::get<std::int64_t>(v));
     }
   }
 }
@@ -324,9 +323,11 @@ std::vector<hsize_t> dims_of(hid_t ds) {
   if (r > 0) H5Sget_simple_extent_dims(space, d.data(), nullptr);
   return d;
 }
-std::vector<double> read_doubles(hid_t file, const std::string& path, const std::string& src, std::vector<hsize_t>& dims) {
+std::vector<double> read_doubles(hid_t file, const std::string& path, const std::string& src,
+                                 std::vector<hsize_t>& dims) {
   H ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
-  if (ds.id < 0) throw InputError("'" + src + "' has no dataset " + path + " (not a settle output of schema " + kSchema + ")");
+  if (ds.id < 0)
+    throw InputError("'" + src + "' has no dataset " + path + " (not a settle output of schema " + kSchema + ")");
   dims = dims_of(ds);
   std::size_t total = 1;
   for (auto d : dims) total *= d;
@@ -360,14 +361,14 @@ std::vector<Vec3> last_frame(const std::vector<double>& v, const std::vector<hsi
 LoadedState read_state(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   if (!std::filesystem::exists(path)) throw InputError("--from file '" + path + "' does not exist");
-  if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError("--from file '" + path + "' is not an HDF5 file (or is truncated)");
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw InputError("--from file '" + path + "' is not an HDF5 file (or is truncated)");
   H file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (file.id < 0) throw InputError("cannot open --from file '" + path + "' (truncated or corrupted HDF5)");
   H par(H5Gopen2(file, "/parameters", H5P_DEFAULT), H5Gclose);
   if (par.id < 0) throw InputError("'" + path + "' has no /parameters group: not a settle output");
   const std::string schema = read_attr_string(par, "schema");
-  if (schema != kSchema)
-    throw InputError("'" + path + "' has schema '" + schema + "'; accepted: '" + kSchema + "'");
+  if (schema != kSchema) throw InputError("'" + path + "' has schema '" + schema + "'; accepted: '" + kSchema + "'");
   LoadedState out;
   out.scene_text = read_attr_string(par, "scene");
   std::vector<hsize_t> dims;
@@ -404,8 +405,8 @@ LoadedState read_state(const std::string& path) {
       throw InputError("'" + path + "': cannot read /contacts/pairs");
     if (xi.size() != 3 * (pairs.size() / 2)) throw InputError("'" + path + "': contact datasets disagree in length");
     for (std::size_t c = 0; c < pairs.size() / 2; ++c) {
-      out.state.history.keys.push_back(ContactHistory::key(static_cast<std::uint32_t>(pairs[2 * c]),
-                                                           static_cast<std::uint32_t>(pairs[2 * c + 1])));
+      out.state.history.keys.push_back(
+          ContactHistory::key(static_cast<std::uint32_t>(pairs[2 * c]), static_cast<std::uint32_t>(pairs[2 * c + 1])));
       out.state.history.xi.push_back({xi[3 * c], xi[3 * c + 1], xi[3 * c + 2]});
     }
     out.has_history = true;
@@ -441,7 +442,8 @@ struct Reader {
     std::size_t total = 1;
     for (auto d : dims) total *= d;
     std::vector<T> buf(total);
-    if (total && H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) corrupt(std::string("dataset ") + name);
+    if (total && H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+      corrupt(std::string("dataset ") + name);
     if (dims_out) *dims_out = dims;
     return buf;
   }
@@ -525,7 +527,8 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunR
 
 Checkpoint read_checkpoint(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError("checkpoint '" + path + "' is not an HDF5 file (or is truncated)");
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw InputError("checkpoint '" + path + "' is not an HDF5 file (or is truncated)");
   H file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (file.id < 0) throw InputError("cannot open checkpoint '" + path + "' (truncated or corrupted)");
   const std::string schema = read_attr_string(file, "schema");

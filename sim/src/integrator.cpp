@@ -17,10 +17,10 @@ namespace dem {
 namespace {
 
 constexpr std::size_t kGrainBlock = pairs::kKeBlock;  // fixed summation blocks (KE, audit corrections)
-constexpr std::size_t kPairBlock = 1024;    // a multiple of pairs::kLanes
-constexpr std::size_t kParallelMin = 1024;  // grains below which step() runs serially
-constexpr std::size_t kGatherBlock = kGrainBlock;  // grains per work item of the gather: a KE block (fused kick)
-constexpr std::size_t kGrainChunk = 1024;   // grains per work item of steps 1–2 and 5
+constexpr std::size_t kPairBlock = 1024;              // a multiple of pairs::kLanes
+constexpr std::size_t kParallelMin = 1024;            // grains below which step() runs serially
+constexpr std::size_t kGatherBlock = kGrainBlock;     // grains per work item of the gather: a KE block (fused kick)
+constexpr std::size_t kGrainChunk = 1024;             // grains per work item of steps 1–2 and 5
 static_assert(kPairBlock % pairs::kLanes == 0);
 
 using pairs::PairSums;
@@ -223,9 +223,8 @@ class SimulationImpl final : public Simulation {
       out.push_back(c);
     }
     if (!s_.id.empty())
-      std::sort(out.begin(), out.end(), [](const Contact& l, const Contact& r) {
-        return l.i != r.i ? l.i < r.i : l.j < r.j;
-      });
+      std::sort(out.begin(), out.end(),
+                [](const Contact& l, const Contact& r) { return l.i != r.i ? l.i < r.i : l.j < r.j; });
     return out;
   }
   const NeighborList& neighbors() const override { return nl_; }
@@ -338,9 +337,8 @@ class SimulationImpl final : public Simulation {
       for (std::size_t i = 0; i < n_; ++i) order[at[key[i]]++] = static_cast<std::uint32_t>(i);
     } else {
       for (std::size_t i = 0; i < n_; ++i) order[i] = static_cast<std::uint32_t>(i);
-      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t c) {
-        return key[a] != key[c] ? key[a] < key[c] : a < c;
-      });
+      std::sort(order.begin(), order.end(),
+                [&](std::uint32_t a, std::uint32_t c) { return key[a] != key[c] ? key[a] < key[c] : a < c; });
     }
     bool identity = true;
     for (std::size_t i = 0; i < n_ && identity; ++i) identity = order[i] == i;
@@ -558,8 +556,9 @@ class SimulationImpl final : public Simulation {
     // Deterministic gather (pairs::scalar_gather).
     pairs::GatherArgs<Frictional, Audit> g{out_.data(),          Audit ? nullptr : record_of_.data(),
                                            nl_.row_start.data(), nl_.rev_start.data(),
-                                           nl_.rev_pair.data(),  nl_.rev_pair.size(),  gather_list_.data(),
-                                           gather_start_.data(), force_.data(),        fdn_grain_.data(),
+                                           nl_.rev_pair.data(),  nl_.rev_pair.size(),
+                                           gather_list_.data(),  gather_start_.data(),
+                                           force_.data(),        fdn_grain_.data(),
                                            torque_.data(),       ftan_grain_.data()};
     const pairs::GatherKernel<Frictional, Audit> gather = use_gather_ ? gather_ : nullptr;
     const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
@@ -684,9 +683,9 @@ class SimulationImpl final : public Simulation {
   pairs::SimdPath simd_ = pairs::SimdPath::scalar;
   pairs::HookeKernel<Frictional, Audit> kernel_ = nullptr;  // SIMD kernels, or nullptr (scalar)
   pairs::GatherKernel<Frictional, Audit> gather_ = nullptr;
-  pairs::GrainKernel grain_kernel_ = nullptr;  // steps 1–2 and 5, or nullptr (scalar)
+  pairs::GrainKernel grain_kernel_ = nullptr;     // steps 1–2 and 5, or nullptr (scalar)
   pairs::KickKeKernel kick_ke_kernel_ = nullptr;  // step 5 with the KE (no audit), or nullptr (scalar)
-  bool use_gather_ = false;  // gather_ for the current neighbour list
+  bool use_gather_ = false;                       // gather_ for the current neighbour list
   NeighborList nl_;
   // The active list (build_active; no-audit variant): pairs k, their i and j, the record of each pair, reference
   // positions.
@@ -706,7 +705,7 @@ class SimulationImpl final : public Simulation {
   // Per pair (with the audit) or per active-list position: forces and torque (gathered per grain), and f_n.
   std::vector<pairs::PairForce<Frictional, Audit>> out_;
   std::vector<std::uint32_t> gather_list_, gather_start_;  // for the SIMD gather (pairs::gather_list, _active)
-  std::vector<std::uint32_t> scratch_;                    // pairs::gather_list_active's cursors
+  std::vector<std::uint32_t> scratch_;                     // pairs::gather_list_active's cursors
   // Dissipative parts for the energy audit, gathered per grain (empty without the audit).
   std::vector<Vec3> fdn_grain_, ftan_grain_;
   std::vector<double> fn_;
@@ -740,8 +739,7 @@ Vec3 wrapped(Vec3 p, const Box& b) {
 }  // namespace
 
 // The one place where the law, the friction variant and the energy-audit variant are chosen.
-std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options,
-                                            const Carry* carry) {
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, State initial, SimOptions options, const Carry* carry) {
   if (scene.energy_audit) return make_with_audit<true>(scene, std::move(initial), options, carry);
   return make_with_audit<false>(scene, std::move(initial), options, carry);
 }
@@ -784,8 +782,7 @@ double energy_residual(const Simulation& sim, const RunRecord& r) {
   return (lhs - r.energy0) / scale;
 }
 
-bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& rec,
-                 const RunHooks& hooks) {
+bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& rec, const RunHooks& hooks) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const double wall0 = rec.wall_seconds;
@@ -795,8 +792,8 @@ bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, Ru
   std::int64_t last_report_step = sim.state().step;
   State& st = sim.state();
   auto observe = [&]() {
-    rec.observations.push_back({st.step, st.time, sim.kinetic_energy(), sim.contact_count(), sim.max_overlap(),
-                                energy_residual(sim, rec)});
+    rec.observations.push_back(
+        {st.step, st.time, sim.kinetic_energy(), sim.contact_count(), sim.max_overlap(), energy_residual(sim, rec)});
   };
   auto fail = [&](const std::string& what, std::size_t grain, const std::string& advice) {
     std::ostringstream o;
@@ -890,8 +887,8 @@ bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, Ru
         char line[256];
         std::snprintf(line, sizeof line,
                       "step %lld  t %.3f  KE/grain %.3e  contacts %lld  %.0f steps/s  eta(ke_stop) %s",
-                      static_cast<long long>(st.step), st.time, ke, static_cast<long long>(sim.contact_count()),
-                      sps, eta.c_str());
+                      static_cast<long long>(st.step), st.time, ke, static_cast<long long>(sim.contact_count()), sps,
+                      eta.c_str());
         hooks.progress(line);
         last_report = now;
         last_ke = ke;

@@ -45,9 +45,9 @@ void NeighborList::build(State& s, double skin, bool wrap_positions) {
   // Layers start a whole number of layers below the lowest grain, on the boundaries of cell_order_keys() (by
   // which the simulation orders its grains): then the cells before a grain's own hold only lower grain numbers and
   // the search skips them (below). The list itself does not depend on the grid.
-  const double zmin =
-      std::isfinite(zmin_grains) && zmin_bed < zmin_grains ? zmin_grains - std::ceil((zmin_grains - zmin_bed) / hz) * hz
-                                                           : zlow;
+  const double zmin = std::isfinite(zmin_grains) && zmin_bed < zmin_grains
+                          ? zmin_grains - std::ceil((zmin_grains - zmin_bed) / hz) * hz
+                          : zlow;
   const int nz = std::max(1, static_cast<int>((zmax - zmin) / hz) + 1);
   const double hx = s.box.lx / nx, hy = s.box.ly / ny;
   const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;

@@ -53,8 +53,10 @@ constexpr int comp_of(int q, int e) { return (q * kW + e) % 3; }
 constexpr int lane_of(int q, int e) { return (q * kW + e) / 3; }
 template <int Q, std::size_t... E>
 inline vd interleave(const V3& v, std::index_sequence<E...>) {
-  const vd t = __builtin_shufflevector(
-      v.x, v.y, (comp_of(Q, E) == 0 ? lane_of(Q, E) : comp_of(Q, E) == 1 ? kW + lane_of(Q, E) : -1)...);
+  const vd t = __builtin_shufflevector(v.x, v.y,
+                                       (comp_of(Q, E) == 0   ? lane_of(Q, E)
+                                        : comp_of(Q, E) == 1 ? kW + lane_of(Q, E)
+                                                             : -1)...);
   return __builtin_shufflevector(t, v.z, (comp_of(Q, E) == 2 ? kW + lane_of(Q, E) : int(E))...);
 }
 inline V3 load3(const Vec3* at) {
@@ -117,7 +119,7 @@ template <bool Frictional, bool Audit>
   d.y = d.y > 0.5 * ly ? d.y - ly : (d.y < -0.5 * ly ? d.y + ly : d.y);
   const vd r2 = dot(d, d);
   const vl open = r2 >= one;  // not touching: all outputs zero, Δs_t dropped
-  if (all(open)) {  // common in a dilute gas: only zeros and the energy of opening contacts (as below)
+  if (all(open)) {            // common in a dilute gas: only zeros and the energy of opening contacts (as below)
     if constexpr (Frictional) {
       if constexpr (Audit) {
         const V3 xi = load3(a.xi + k);
@@ -138,7 +140,7 @@ template <bool Frictional, bool Audit>
   const V3 vi_ = gather3(a.vel, si);
   const V3 v = select(is_bed, vi_, vi_ - gather3(a.vel, sj));
   const vd vn = dot(v, nrm);
-  const vd fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);  // Eq. 2
+  const vd fn = f * (p.kn * delta - m_eff * p.gamma_n * vn);                                       // Eq. 2
   acc.max_overlap = open ? acc.max_overlap : (acc.max_overlap < delta ? delta : acc.max_overlap);  // std::max
   [[maybe_unused]] V3 fdn;
   if constexpr (Audit) {

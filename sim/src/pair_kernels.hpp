@@ -85,10 +85,10 @@ struct PairArgs {
   Box box;
   ContactParams p;
   double dt;
-  bool update;  // increment Δs_t and integrate dissipation (false for the setup evaluation)
+  bool update;                        // increment Δs_t and integrate dissipation (false for the setup evaluation)
   PairForce<Frictional, Audit>* out;  // by position p
-  double* fn;  // signed normal force (Eq. 2), by position p
-  Vec3* xi;    // Δs_t (frictional only), by position p
+  double* fn;                         // signed normal force (Eq. 2), by position p
+  Vec3* xi;                           // Δs_t (frictional only), by position p
 };
 
 // Positions [k0, k1) of one block starting at a multiple of kLanes, one at a time. Without the audit (Audit = false)
@@ -188,17 +188,17 @@ struct GrainArgs;
 template <bool Frictional, bool Audit>
 struct GatherArgs {
   const PairForce<Frictional, Audit>* out;  // records, the last one zero (see gather_list)
-  const std::uint32_t* record_of;  // record of pair k (the last one when it has none); nullptr: k
-  const std::uint32_t* row_start;    // NeighborList
+  const std::uint32_t* record_of;           // record of pair k (the last one when it has none); nullptr: k
+  const std::uint32_t* row_start;           // NeighborList
   const std::uint32_t* rev_start;
   const std::uint32_t* rev_pair;
   std::size_t nrev;                 // size of rev_pair
   const std::uint32_t* list;        // gather_list()
   const std::uint32_t* list_start;  // [n + 1]: first entry of each grain
   Vec3* force;                      // per grain
-  Vec3* fdn;     // audit only
-  Vec3* torque;  // frictional only
-  Vec3* ftan;    // frictional and audit only
+  Vec3* fdn;                        // audit only
+  Vec3* torque;                     // frictional only
+  Vec3* ftan;                       // frictional and audit only
   // No audit, AVX-512 gather: step 5 for each block of kKeBlock grains right after its forces are summed (while
   // they are in L1), the block's KE (kick_ke_kernel) to ke[block]; nullptr: the integrator does step 5 after.
   const GrainArgs* kick = nullptr;

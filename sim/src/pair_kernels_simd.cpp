@@ -100,7 +100,7 @@ template <bool Frictional, bool Audit>
 void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::size_t i1) {
   constexpr std::size_t block = kKeBlock, stride = sizeof(PairForce<Frictional, Audit>) / sizeof(double);
   static_assert(stride == 3 || stride == 6 || stride == 12);
-  constexpr bool wide = stride == 12;  // the record needs the ymm part too
+  constexpr bool wide = stride == 12;                                               // the record needs the ymm part too
   constexpr __mmask8 lo = wide ? 0xff : static_cast<__mmask8>((1u << stride) - 1);  // doubles in the zmm part
   // Doubles of the zmm part that the transposed list subtracts: all but the torque's.
   constexpr __mmask8 neg = Frictional && !Audit ? 0x07 : (wide ? 0x3f : lo);
@@ -400,7 +400,7 @@ void gather_list_active(const std::uint32_t* i, const std::uint32_t* j, std::uin
     if (j[p] < n) ++list_start[j[p] + 1];
   }
   for (std::size_t g = 0; g < n; ++g) list_start[g + 1] = list_start[g] + std::max(own[g] + list_start[g + 1], 1u);
-  list.assign(list_start[n], na);  // a grain without pairs keeps the zero record
+  list.assign(list_start[n], na);                              // a grain without pairs keeps the zero record
   for (std::size_t g = 0; g < n; ++g) own[g] = list_start[g];  // cursors
   for (std::uint32_t p = 0; p < na; ++p) list[own[i[p]]++] = p;
   // each cursor now stands after its grain's own row, where the transposed entries go

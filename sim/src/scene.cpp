@@ -88,9 +88,7 @@ void apply_table(Scene& s, const toml::value& root) {
           throw InputError("scene key 'run.energy_audit' must be a boolean, got " + toml::format(v) +
                            "; accepted: true, false");
         s.energy_audit = v.as_boolean();
-      }
-      else
-        throw InputError("unknown scene key '" + k + "' (see README.md, \"Scene file\", for the accepted keys)");
+      } else throw InputError("unknown scene key '" + k + "' (see README.md, \"Scene file\", for the accepted keys)");
     }
   }
 }
@@ -116,8 +114,7 @@ void check_range(const std::string& key, double v, double lo, double hi, bool lo
   }
 }
 void check_int(const std::string& key, std::int64_t v, std::int64_t lo, std::int64_t hi) {
-  if (v < lo || v > hi)
-    bad(key, std::to_string(v), "integers " + std::to_string(lo) + " ... " + std::to_string(hi));
+  if (v < lo || v > hi) bad(key, std::to_string(v), "integers " + std::to_string(lo) + " ... " + std::to_string(hi));
 }
 
 }  // namespace

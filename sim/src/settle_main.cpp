@@ -3,10 +3,9 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <csignal>
-
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -50,7 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "override a scene key: section.key=value (repeatable)");
   app.add_option("--threads", threads, "OpenMP threads (results do not depend on it)")->check(CLI::Range(1, 1024));
   app.add_option("--from", from_path, "start from the last frame of an earlier output");
-  app.add_option("--max-steps", max_steps, "override run.max_steps")->check(CLI::Range(int64_t{1}, int64_t{1'000'000'000'000}));
+  app.add_option("--max-steps", max_steps, "override run.max_steps")
+      ->check(CLI::Range(int64_t{1}, int64_t{1'000'000'000'000}));
   app.add_flag("--print-scene", print_scene, "print the resolved scene and its SHA-256, then exit");
   app.add_option("--checkpoint", checkpoint_path, "write an exact checkpoint here periodically and on SIGTERM/SIGINT");
   app.add_option("--checkpoint-every", checkpoint_every, "seconds of wall time between checkpoints (default 600)")
@@ -127,15 +127,15 @@ int main(int argc, char** argv) {
         auto loaded = dem::read_state(from_path);
         initial = std::move(loaded.state);
         if (initial.n != scene.n)
-          throw dem::InputError("--from state has " + std::to_string(initial.n) + " grains but packing.n = " +
-                                std::to_string(scene.n) + "; they must match");
+          throw dem::InputError("--from state has " + std::to_string(initial.n) +
+                                " grains but packing.n = " + std::to_string(scene.n) + "; they must match");
         if (initial.box.lx != scene.cell_x || initial.box.ly != scene.cell_y)
           throw dem::InputError("--from state's cell differs from packing.cell; they must match");
         if (initial.omega.size() != initial.pos.size()) initial.omega.assign(initial.pos.size(), dem::Vec3{});
         for (std::size_t i = 0; i < initial.pos.size(); ++i)
           if (initial.pos[i].z < 0)
-            throw dem::InputError("--from state has grain " + std::to_string(i) + " below the bed (z = " +
-                                  std::to_string(initial.pos[i].z) + "); accepted: z >= 0");
+            throw dem::InputError("--from state has grain " + std::to_string(i) +
+                                  " below the bed (z = " + std::to_string(initial.pos[i].z) + "); accepted: z >= 0");
         initial.ke_armed = true;  // a state given by the user may already be at rest
       } else {
         initial = dem::make_initial_state(scene);
@@ -168,7 +168,9 @@ int main(int argc, char** argv) {
   dem::RunHooks hooks;
   hooks.progress = [](const std::string& line) { std::cerr << "settle: " << line << std::endl; };
   if (!checkpoint_path.empty()) {
-    hooks.checkpoint_due = [&] { return clock::now() - last_checkpoint > std::chrono::duration<double>(checkpoint_every); };
+    hooks.checkpoint_due = [&] {
+      return clock::now() - last_checkpoint > std::chrono::duration<double>(checkpoint_every);
+    };
     hooks.checkpoint = save_checkpoint;
   }
   hooks.stop_flag = &g_stop;
@@ -251,7 +253,7 @@ int main(int argc, char** argv) {
   }
   if (!checkpoint_path.empty()) {
     std::error_code ec;
-    std::filesystem::remove(checkpoint_path, ec);  // the output is complete; a re-run with --resume is a no-op
+    std::filesystem::remove(checkpoint_path, ec);    // the output is complete; a re-run with --resume is a no-op
     dem::remove_stale_temporaries(checkpoint_path);  // a checkpoint write cut short by SIGKILL in an earlier attempt
   }
   std::cerr << "settle: " << record.stop_reason << " after " << (st.step - record.first_step) << " steps, "

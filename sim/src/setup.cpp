@@ -187,8 +187,9 @@ State make_initial_state(const Scene& sc) {
   std::size_t trials = 0;
   while (s.pos.size() < static_cast<std::size_t>(sc.n)) {
     if (++trials > max_trials)
-      throw InputError("cannot place " + std::to_string(sc.n) + " non-overlapping grains at packing.phi_initial = " +
-                       std::to_string(sc.phi_initial) + " (random sequential addition stalled); accepted: a smaller phi_initial");
+      throw InputError("cannot place " + std::to_string(sc.n) +
+                       " non-overlapping grains at packing.phi_initial = " + std::to_string(sc.phi_initial) +
+                       " (random sequential addition stalled); accepted: a smaller phi_initial");
     const Vec3 p{rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), z0 + rng.uniform(0, height)};
     int x, y, z;
     cidx(p, x, y, z);

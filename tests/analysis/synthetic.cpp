@@ -96,8 +96,8 @@ std::vector<PairContact> brute_force_contacts(const Spec& s) {
       dy -= s.ly * std::round(dy / s.ly);
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       if (r < s.diameter && r > 0)
-        out.push_back({static_cast<std::int64_t>(i), static_cast<std::int64_t>(j), s.diameter - r,
-                       {dx / r, dy / r, dz / r}});
+        out.push_back(
+            {static_cast<std::int64_t>(i), static_cast<std::int64_t>(j), s.diameter - r, {dx / r, dy / r, dz / r}});
     }
   return out;
 }
@@ -175,7 +175,8 @@ std::vector<PairContact> write(const std::string& path, const Spec& s) {
   H5Gclose(gr);
   const hid_t bed = group(parts, "bed");
   std::vector<double> bp;
-  for (const auto& b : s.bed) bp.insert(bp.end(), {b.x - s.lx * std::floor(b.x / s.lx), b.y - s.ly * std::floor(b.y / s.ly), b.z});
+  for (const auto& b : s.bed)
+    bp.insert(bp.end(), {b.x - s.lx * std::floor(b.x / s.lx), b.y - s.ly * std::floor(b.y / s.ly), b.z});
   doubles(bed, "position", {nb, 3}, bp);
   doubles(bed, "diameter", {nb}, std::vector<double>(nb, s.diameter));
   H5Gclose(bed);

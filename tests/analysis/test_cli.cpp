@@ -1,17 +1,16 @@
 // Integration tests of the `measure` and `fit` programs: outputs, exit codes, one-line error messages, and that a
 // failed run leaves no output file (nor a temporary one).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
-#include <sys/wait.h>
 
 #include "analysis/fit.hpp"
 #include "analysis/util.hpp"
@@ -96,10 +95,29 @@ TEST(CliMeasure, WritesJsonWithTheDocumentedKeys) {
   const auto r = run(SILBERT_MEASURE_EXE, "'" + in + "' -o '" + out + "' --bottom-margin 4 --top-margin 3");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json j = load(out);
-  for (const char* k : {"schema", "inputs", "git_commit", "n_runs", "params", "n_bulk", "bulk_zmin", "bulk_zmax", "z",
-                        "z_err", "phi", "phi_err", "error_method", "z_no_rattlers", "rattler_fraction",
-                        "rattler_definition", "pz", "phi_profile", "gr_linear", "gr_log", "zeta",
-                        "zeta_fraction_ge_099", "ft_over_fn"})
+  for (const char* k : {"schema",
+                        "inputs",
+                        "git_commit",
+                        "n_runs",
+                        "params",
+                        "n_bulk",
+                        "bulk_zmin",
+                        "bulk_zmax",
+                        "z",
+                        "z_err",
+                        "phi",
+                        "phi_err",
+                        "error_method",
+                        "z_no_rattlers",
+                        "rattler_fraction",
+                        "rattler_definition",
+                        "pz",
+                        "phi_profile",
+                        "gr_linear",
+                        "gr_log",
+                        "zeta",
+                        "zeta_fraction_ge_099",
+                        "ft_over_fn"})
     EXPECT_TRUE(j.contains(k)) << k;
   for (const char* k : {"kn", "mu", "restitution", "gamma_n", "phi_initial", "n", "cell", "law", "seed"})
     EXPECT_TRUE(j["params"].contains(k)) << k;
@@ -199,7 +217,8 @@ TEST(CliFit, StiffnessFromMeasureFilesAndFailures) {
 
   // Too few points: exit 2; flat data (undetermined exponent): exit 3; neither leaves a file.
   const auto out2 = synth::temp_path("fit_bad") + ".json";
-  const auto m1 = fake_measure(2e5, 0.13, 6.1, 0.01, 0.64, 0.001), m2 = fake_measure(2e6, 0.13, 6.05, 0.01, 0.64, 0.001);
+  const auto m1 = fake_measure(2e5, 0.13, 6.1, 0.01, 0.64, 0.001),
+             m2 = fake_measure(2e6, 0.13, 6.05, 0.01, 0.64, 0.001);
   r = run(SILBERT_FIT_EXE, "stiffness '" + m1 + "' '" + m2 + "' -o '" + out2 + "'");
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(lines(r.err), 1) << r.err;

@@ -52,13 +52,14 @@ void check_calibration(const Planted& p, const std::vector<double>& truth,
     for (double v : est[k]) m += v / static_cast<double>(est[k].size());
     for (double v : est[k]) s += (v - m) * (v - m);
     const double scatter = std::sqrt(s / static_cast<double>(est[k].size() - 1));
-    EXPECT_NEAR(mean_err[k] / scatter, 1.0, 0.30) << "parameter " << k << ": reported " << mean_err[k]
-                                                  << " vs scatter " << scatter;
+    EXPECT_NEAR(mean_err[k] / scatter, 1.0, 0.30)
+        << "parameter " << k << ": reported " << mean_err[k] << " vs scatter " << scatter;
     // 95% expected within 2σ; 88% leaves room for the binomial noise of `draws` trials.
     EXPECT_GE(inside[k], static_cast<int>(0.88 * draws)) << "parameter " << k;
-    std::printf("  param %zu: truth %.6g, mean estimate %.6g, mean reported sigma %.4g, scatter %.4g (ratio %.3f), "
-                "within 2 sigma in %d/%d draws\n",
-                k, truth[k], m, mean_err[k], scatter, mean_err[k] / scatter, inside[k], draws);
+    std::printf(
+        "  param %zu: truth %.6g, mean estimate %.6g, mean reported sigma %.4g, scatter %.4g (ratio %.3f), "
+        "within 2 sigma in %d/%d draws\n",
+        k, truth[k], m, mean_err[k], scatter, mean_err[k] / scatter, inside[k], draws);
     EXPECT_NEAR(m, truth[k], 4 * scatter / std::sqrt(static_cast<double>(est[k].size())) + 0.1 * scatter);
   }
 }
@@ -74,7 +75,8 @@ TEST(FitRdf, RecoversPlantedPowerLawAndCalibratedErrors) {
     p.truth_y.push_back(pref * std::pow(x, -alpha));
     p.sigma.push_back(0.05 * pref * std::pow(x, -alpha));
   }
-  check_calibration(p, {alpha, pref}, [](const FitData& d) { return fit_rdf(d, 1e-4, 1e-2); }, 300, 101);
+  check_calibration(
+      p, {alpha, pref}, [](const FitData& d) { return fit_rdf(d, 1e-4, 1e-2); }, 300, 101);
   // The window is honoured: points outside it do not enter.
   FitData d{p.x, p.truth_y, p.sigma};
   const auto r = fit_rdf(d, 1e-4, 1e-2);
@@ -92,7 +94,8 @@ TEST(FitStiffness, RecoversZinfAmplitudeExponent) {
     p.truth_y.push_back(zinf + a * std::pow(kn, -al));
     p.sigma.push_back(0.002);
   }
-  check_calibration(p, {zinf, a, al}, [](const FitData& d) { return fit_stiffness(d, std::nullopt); }, 300, 202);
+  check_calibration(
+      p, {zinf, a, al}, [](const FitData& d) { return fit_stiffness(d, std::nullopt); }, 300, 202);
 }
 
 TEST(FitStiffness, FixedExponentQuarter) {
@@ -104,7 +107,8 @@ TEST(FitStiffness, FixedExponentQuarter) {
     p.truth_y.push_back(zinf + a * std::pow(kn, -al));
     p.sigma.push_back(0.01);
   }
-  check_calibration(p, {zinf, a, al}, [](const FitData& d) { return fit_stiffness(d, 0.25); }, 300, 303);
+  check_calibration(
+      p, {zinf, a, al}, [](const FitData& d) { return fit_stiffness(d, 0.25); }, 300, 303);
   FitData d{p.x, p.truth_y, p.sigma};
   const auto r = fit_stiffness(d, 0.25);
   EXPECT_TRUE(r.fixed[2]);
@@ -121,7 +125,8 @@ TEST(FitPhiInitial, RecoversEquation9) {
     p.truth_y.push_back(A + B * std::exp(-C * phi));
     p.sigma.push_back(0.0005);
   }
-  check_calibration(p, {A, B, C}, [](const FitData& d) { return fit_phi_initial(d); }, 300, 404);
+  check_calibration(
+      p, {A, B, C}, [](const FitData& d) { return fit_phi_initial(d); }, 300, 404);
 }
 
 TEST(FitErrors, TooFewPointsIsInputError) {
@@ -222,9 +227,10 @@ TEST(FitRdfPoisson, UnbiasedAndCalibratedOnSparseBinsWhereTheGaussFitIsNot) {
   };
   const auto [m, sd] = mean_sd(est);
   const auto [mg, sdg] = mean_sd(est_gauss);
-  std::printf("  Poisson: mean alpha %.4f, scatter %.4f, mean reported %.4f, within 2 sigma %d/%d\n"
-              "  Gauss (sigma = g/sqrt(n)): mean alpha %.4f, scatter %.4f\n",
-              m, sd, mean_err, inside, draws, mg, sdg);
+  std::printf(
+      "  Poisson: mean alpha %.4f, scatter %.4f, mean reported %.4f, within 2 sigma %d/%d\n"
+      "  Gauss (sigma = g/sqrt(n)): mean alpha %.4f, scatter %.4f\n",
+      m, sd, mean_err, inside, draws, mg, sdg);
   const double se = sd / std::sqrt(static_cast<double>(draws));
   EXPECT_NEAR(m, alpha, 4 * se);
   EXPECT_NEAR(mean_err / sd, 1.0, 0.2);
@@ -245,8 +251,8 @@ TEST(FitRdfPoisson, IsTheMaximumOfTheLikelihoodAndKeepsEmptyBins) {
   const double a = r.values[0], A = r.values[1];
   const double ll = log_likelihood(b, p.kappa, a, A);
   // Stationary: the log-likelihood falls for steps of a tenth of σ in either parameter, either way.
-  for (const auto& [da, dA] : std::vector<std::pair<double, double>>{
-           {0.1, 0}, {-0.1, 0}, {0, 0.1}, {0, -0.1}, {0.07, 0.07}, {-0.07, 0.07}}) {
+  for (const auto& [da, dA] :
+       std::vector<std::pair<double, double>>{{0.1, 0}, {-0.1, 0}, {0, 0.1}, {0, -0.1}, {0.07, 0.07}, {-0.07, 0.07}}) {
     EXPECT_LT(log_likelihood(b, p.kappa, a + da * r.errors[0], A + dA * r.errors[1]), ll) << da << " " << dA;
   }
   // Noise-free expected counts give the planted values back.

@@ -17,7 +17,6 @@ constexpr double pi = std::numbers::pi;
 
 namespace {
 
-
 // FCC with nearest-neighbour distance a = 1 − 1e-3; its lowest layer is the (frozen) bed.
 synth::Spec fcc_spec(int layers, double mu, std::int64_t seed = 1) {
   synth::Spec s;
@@ -149,7 +148,8 @@ TEST(MeasureSimpleCubic, SixContactsAndPiOverSix) {
     EXPECT_DOUBLE_EQ(j["z"].get<double>(), 6.0);
     EXPECT_DOUBLE_EQ(j["z_no_rattlers"].get<double>(), 6.0);
     EXPECT_EQ(j["rattler_min_contacts"].get<int>(), 4);  // frictionless default d+1
-    EXPECT_NEAR(j["phi"].get<double>(), synth::phi_by_quadrature(s.grains, lx * lx, j["bulk_zmin"], j["bulk_zmax"]), 1e-10);
+    EXPECT_NEAR(j["phi"].get<double>(), synth::phi_by_quadrature(s.grains, lx * lx, j["bulk_zmin"], j["bulk_zmax"]),
+                1e-10);
     EXPECT_NEAR(j["phi"].get<double>(), pi / 6 / std::pow(0.999, 3), 0.01);
     EXPECT_TRUE(j["zeta"].is_null());
     EXPECT_TRUE(j["ft_over_fn"].is_null());
@@ -178,7 +178,8 @@ TEST(MeasureIdealGas, RadialDistributionIsOneWithinNoise) {
   // The overall level carries the noise of the measured density (1/√n_bulk).
   EXPECT_NEAR(mean, 1.0, 4.0 / std::sqrt(nb));
   double chi2 = 0;
-  for (std::size_t k = 0; k < g.size(); ++k) chi2 += std::pow((g[k].get<double>() / mean - 1.0) / e[k].get<double>(), 2);
+  for (std::size_t k = 0; k < g.size(); ++k)
+    chi2 += std::pow((g[k].get<double>() / mean - 1.0) / e[k].get<double>(), 2);
   chi2 /= static_cast<double>(g.size());
   EXPECT_GT(chi2, 0.7);
   EXPECT_LT(chi2, 1.4);
@@ -240,7 +241,9 @@ TEST(MeasureRattlers, VacancyCrystalMatchesSweepReference) {
   while (changed) {
     changed = false;
     std::fill(deg.begin(), deg.end(), 0);
-    auto alive = [&](std::int64_t x) { return x >= static_cast<std::int64_t>(n) || !ratt[static_cast<std::size_t>(x)]; };
+    auto alive = [&](std::int64_t x) {
+      return x >= static_cast<std::int64_t>(n) || !ratt[static_cast<std::size_t>(x)];
+    };
     for (const auto& p : c) {
       if (!alive(p.i) || !alive(p.j)) continue;
       if (p.i < static_cast<std::int64_t>(n)) ++deg[static_cast<std::size_t>(p.i)];

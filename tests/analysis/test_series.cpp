@@ -27,7 +27,6 @@ constexpr double pi = std::numbers::pi;
 constexpr int kSide = 8, kLayers = 20;  // grains: 20 layers of 8 × 8; the bed is one more layer below them
 constexpr double kA = 0.999;            // in-plane spacing (compressed by 1e-3: every neighbour touches)
 
-
 struct ThreeFrames {
   synth::Spec spec;
   std::vector<synth::Vec3> gas, loose;  // frames 0 and 1; frame 2 is spec.grains
@@ -111,16 +110,18 @@ TEST(MeasureSeries, GasThenLatticesGiveKnownZAndPhiPerFrame) {
   EXPECT_DOUBLE_EQ(f[1]["z"].get<double>(), 4.0);
   const double area = t.spec.lx * t.spec.ly;
   EXPECT_NEAR(f[1]["phi"].get<double>(),
-              synth::phi_by_quadrature(t.loose, area, f[1]["bulk_zmin"].get<double>(), f[1]["bulk_zmax"].get<double>()), 1e-10);
+              synth::phi_by_quadrature(t.loose, area, f[1]["bulk_zmin"].get<double>(), f[1]["bulk_zmax"].get<double>()),
+              1e-10);
   EXPECT_NEAR(f[1]["phi"].get<double>(), pi / 6 / (kA * kA * 1.05), 0.02);
   EXPECT_NEAR(f[1]["bulk_zmin"].get<double>(), 1.0 + 4.0, 1e-12);  // bed top + bottom margin in every frame
 
   // Frame 2: the final lattice, z = 6, φ ≈ π/6/a³; the free surface is located per frame (it moved down).
   ASSERT_TRUE(f[2]["measurable"].get<bool>()) << f[2];
   EXPECT_DOUBLE_EQ(f[2]["z"].get<double>(), 6.0);
-  EXPECT_NEAR(f[2]["phi"].get<double>(),
-              synth::phi_by_quadrature(t.spec.grains, area, f[2]["bulk_zmin"].get<double>(), f[2]["bulk_zmax"].get<double>()),
-              1e-10);
+  EXPECT_NEAR(
+      f[2]["phi"].get<double>(),
+      synth::phi_by_quadrature(t.spec.grains, area, f[2]["bulk_zmin"].get<double>(), f[2]["bulk_zmax"].get<double>()),
+      1e-10);
   EXPECT_NEAR(f[2]["phi"].get<double>(), pi / 6 / std::pow(kA, 3), 0.01);
   EXPECT_LT(f[2]["surface"].get<double>(), f[1]["surface"].get<double>() - 0.5);
 
@@ -172,12 +173,12 @@ TEST(CliMeasureSeries, WritesTheSeriesAndRefusesBadUse) {
   ASSERT_EQ(ok.rc, 0) << ok.err;
   json j;
   std::ifstream(out) >> j;
-  for (const char* k : {"schema", "git_commit", "input", "params", "contacts_source", "bulk_definition",
-                        "bottom_margin", "top_margin", "profile_bin", "min_plateau_phi", "n_frames", "n_measurable",
-                        "frames"})
+  for (const char* k :
+       {"schema", "git_commit", "input", "params", "contacts_source", "bulk_definition", "bottom_margin", "top_margin",
+        "profile_bin", "min_plateau_phi", "n_frames", "n_measurable", "frames"})
     EXPECT_TRUE(j.contains(k)) << k;
-  for (const char* k : {"frame", "step", "time", "measurable", "reason", "z", "phi", "n_bulk", "bulk_zmin",
-                        "bulk_zmax", "surface", "plateau_phi"})
+  for (const char* k : {"frame", "step", "time", "measurable", "reason", "z", "phi", "n_bulk", "bulk_zmin", "bulk_zmax",
+                        "surface", "plateau_phi"})
     EXPECT_TRUE(j["frames"][0].contains(k)) << k;
   EXPECT_DOUBLE_EQ(j["frames"][2]["z"].get<double>(), 6.0);
   EXPECT_TRUE(j["frames"][0]["z"].is_null());  // NaN-free JSON: not measurable is null

@@ -1,6 +1,8 @@
 // Exact checkpoint/restart: runs killed (SIGKILL) or terminated (SIGTERM) at random moments and resumed end
 // with datasets byte-identical to an uninterrupted run, at 1 and 2 threads.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -8,11 +10,7 @@
 #include <random>
 #include <sstream>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include "dem/h5io.hpp"
-
 #include "h5compare.hpp"
 #include "test_support.hpp"
 
@@ -61,8 +59,8 @@ TEST_P(Checkpoint, KilledAtRandomMomentsAndResumedIsByteIdentical) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "s.toml") << kScene << (audit ? "" : "energy_audit = false\n");
-  const std::string settle = dem::test::bin_dir() + "/settle " + (dir / "s.toml").string() + " --threads " +
-                             std::to_string(threads);
+  const std::string settle =
+      dem::test::bin_dir() + "/settle " + (dir / "s.toml").string() + " --threads " + std::to_string(threads);
   const std::string quiet = " 2>> " + (dir / "log.txt").string();
   ASSERT_EQ(sh(settle + " -o " + (dir / "ref.h5").string() + quiet), 0);
 

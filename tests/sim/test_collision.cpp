@@ -104,8 +104,8 @@ void check_collision(double kn, double eps, bool bed) {
   const auto e1 = collision_errors(kn, eps, 0.05, bed);
   const auto e2 = collision_errors(kn, eps, 0.005, bed);
   std::printf("%s kn=%.0e eps=%.2f: mean err eps %+.4f t %+.4f (max %.4f %.4f) | dt/10: %+.5f %+.5f (max %.5f %.5f)\n",
-              bed ? "grain-bed  " : "grain-grain", kn, eps, e1.mean_eps, e1.mean_t, e1.max_eps, e1.max_t,
-              e2.mean_eps, e2.mean_t, e2.max_eps, e2.max_t);
+              bed ? "grain-bed  " : "grain-grain", kn, eps, e1.mean_eps, e1.mean_t, e1.max_eps, e1.max_t, e2.mean_eps,
+              e2.mean_t, e2.max_eps, e2.max_t);
   EXPECT_LT(std::fabs(e1.mean_eps), 0.03) << "restitution, default step";
   EXPECT_LT(std::fabs(e1.mean_t), 0.03) << "contact time, default step";
   EXPECT_LT(std::fabs(e2.mean_eps), 0.005) << "restitution, step/10";

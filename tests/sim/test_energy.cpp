@@ -35,8 +35,8 @@ TEST(EnergyAudit, ResidualIsSecondOrderInTheStep) {
   for (double mu : {0.0, 0.5}) {
     const double r1 = settled_residual(mu, 0.26, 0.05);
     const double r2 = settled_residual(mu, 0.26, 0.025);
-    std::printf("mu=%.1f eps=0.26: residual %+.3e at the default step, %+.3e at half of it (ratio %.2f)\n", mu, r1,
-                r2, r1 / r2);
+    std::printf("mu=%.1f eps=0.26: residual %+.3e at the default step, %+.3e at half of it (ratio %.2f)\n", mu, r1, r2,
+                r1 / r2);
     EXPECT_LT(std::fabs(r1), 1e-3);
     EXPECT_GT(r1 / r2, 3.0) << "second order expected (ratio 4)";
     EXPECT_LT(r1 / r2, 5.5) << "second order expected (ratio 4)";

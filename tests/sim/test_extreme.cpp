@@ -80,18 +80,17 @@ TEST_P(ExtremeCase, SettlesWithinGuardsAndBalancesEnergy) {
   EXPECT_LT(s.sim->max_overlap(), sc.max_overlap);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Table, ExtremeCase,
-    ::testing::Values(Extreme{"kn2e9_eps026", 2e9, 0.26, 0.5, 0.3, 0, false, 0},
-                      Extreme{"kn2e9_eps088", 2e9, 0.88, 0.5, 0.3, 0, false, 0},
-                      Extreme{"hertz_kn2e9", 2e9, 0, 0.5, 0.3, 0, true, 5000},
-                      Extreme{"mu10", 2e5, 0.88, 10, 0.3, 0, false, 0},
-                      Extreme{"eps026", 2e5, 0.26, 0.5, 0.3, 0, false, 0},
-                      Extreme{"phi002", 2e5, 0.88, 0.5, 0.02, 0, false, 0},
-                      Extreme{"phi030", 2e5, 0.88, 0.5, 0.30, 0, false, 0},
-                      Extreme{"ke100", 2e5, 0.88, 0.5, 0.13, 100, false, 0},
-                      Extreme{"frictionless_kn2e9", 2e9, 0.26, 0.0, 0.3, 0, false, 0}),
-    [](const auto& param_info) { return std::string(param_info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Table, ExtremeCase,
+                         ::testing::Values(Extreme{"kn2e9_eps026", 2e9, 0.26, 0.5, 0.3, 0, false, 0},
+                                           Extreme{"kn2e9_eps088", 2e9, 0.88, 0.5, 0.3, 0, false, 0},
+                                           Extreme{"hertz_kn2e9", 2e9, 0, 0.5, 0.3, 0, true, 5000},
+                                           Extreme{"mu10", 2e5, 0.88, 10, 0.3, 0, false, 0},
+                                           Extreme{"eps026", 2e5, 0.26, 0.5, 0.3, 0, false, 0},
+                                           Extreme{"phi002", 2e5, 0.88, 0.5, 0.02, 0, false, 0},
+                                           Extreme{"phi030", 2e5, 0.88, 0.5, 0.30, 0, false, 0},
+                                           Extreme{"ke100", 2e5, 0.88, 0.5, 0.13, 100, false, 0},
+                                           Extreme{"frictionless_kn2e9", 2e9, 0.26, 0.0, 0.3, 0, false, 0}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 // Double precision is needed: at k_n = 2e9 overlaps are ~1e-8 d at heights of several d, where a float
 // resolves only ~5e-7 d. Recomputing the overlaps from float positions gets most of them wrong by more

@@ -32,7 +32,8 @@ TEST(NeighborList, EqualsBruteForceOnRandomPeriodicConfigurations) {
   };
   // Cells of side ≥ 1.3: 1, 2, 3, 4 and more per side (x runs of one cell, the whole row, and split at a periodic
   // edge), and 25 × 25 for the threaded search (≥ 1024 grains).
-  for (auto [lx, ly] : {Geo{10, 10}, Geo{2.0, 2.5}, Geo{3.3, 7.1}, Geo{20, 5}, Geo{4.0, 3.9}, Geo{5.3, 1.2}, Geo{25, 25}}) {
+  for (auto [lx, ly] :
+       {Geo{10, 10}, Geo{2.0, 2.5}, Geo{3.3, 7.1}, Geo{20, 5}, Geo{4.0, 3.9}, Geo{5.3, 1.2}, Geo{25, 25}}) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       State s = random_state(seed, static_cast<std::size_t>(lx * ly * 2), lx, ly, 4.0);
       NeighborList nl;
@@ -112,30 +113,30 @@ TEST(ContactHistory, RekeyKeepsSurvivorsAndZeroesNewPairs) {
 
 TEST(Bed, NoPointOfThePlaneIsFartherThanDFromABedCentre) {
   for (const Box box : {Box{10, 8}, Box{3, 3}, Box{2, 2.5}, Box{4, 7}})
-  for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const auto bed = make_bed(box, seed);
-    Rng rng(seed, 99);
-    for (int t = 0; t < 20000; ++t) {
-      const Vec3 p{rng.uniform(0, box.lx), rng.uniform(0, box.ly), 0};
-      double best = 1e9;
-      for (const auto& b : bed) {
-        Vec3 d = p - b;
-        d.x -= box.lx * std::round(d.x / box.lx);
-        d.y -= box.ly * std::round(d.y / box.ly);
-        best = std::min(best, norm(d));  // 3-D distance from the plane point
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      const auto bed = make_bed(box, seed);
+      Rng rng(seed, 99);
+      for (int t = 0; t < 20000; ++t) {
+        const Vec3 p{rng.uniform(0, box.lx), rng.uniform(0, box.ly), 0};
+        double best = 1e9;
+        for (const auto& b : bed) {
+          Vec3 d = p - b;
+          d.x -= box.lx * std::round(d.x / box.lx);
+          d.y -= box.ly * std::round(d.y / box.ly);
+          best = std::min(best, norm(d));  // 3-D distance from the plane point
+        }
+        ASSERT_LT(best, 1.0) << "a grain centre could cross the bed at (" << p.x << ", " << p.y << "), cell " << box.lx
+                             << " x " << box.ly << ", seed " << seed;
       }
-      ASSERT_LT(best, 1.0) << "a grain centre could cross the bed at (" << p.x << ", " << p.y << "), cell "
-                           << box.lx << " x " << box.ly << ", seed " << seed;
+      // No two bed spheres overlap.
+      for (std::size_t a = 0; a < bed.size(); ++a)
+        for (std::size_t b = a + 1; b < bed.size(); ++b) {
+          Vec3 d = bed[a] - bed[b];
+          d.x -= box.lx * std::round(d.x / box.lx);
+          d.y -= box.ly * std::round(d.y / box.ly);
+          ASSERT_GE(norm(d), 1.0 - 1e-9);
+        }
     }
-    // No two bed spheres overlap.
-    for (std::size_t a = 0; a < bed.size(); ++a)
-      for (std::size_t b = a + 1; b < bed.size(); ++b) {
-        Vec3 d = bed[a] - bed[b];
-        d.x -= box.lx * std::round(d.x / box.lx);
-        d.y -= box.ly * std::round(d.y / box.ly);
-        ASSERT_GE(norm(d), 1.0 - 1e-9);
-      }
-  }
 }
 
 }  // namespace

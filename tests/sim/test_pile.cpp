@@ -1,12 +1,11 @@
 // Integration: a small pile settles; the bed carries its weight; the frictionless variant matches the
 // general path at μ = 0.
 #include <gtest/gtest.h>
-
 #include <omp.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
-#include <unistd.h>
 
 #include "dem/h5io.hpp"
 #include "dem/integrator.hpp"

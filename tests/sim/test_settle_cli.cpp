@@ -2,10 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <functional>
-#include <set>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 
 #include "h5compare.hpp"
@@ -91,12 +91,16 @@ max_steps = 2000
 frame_every = 500
 observe_every = 250
 )");
-  const std::set<std::string> energy_attrs = {
-      "energy_gravity_work",         "energy_kinetic",           "energy_elastic", "energy_dissipated_normal",
-      "energy_dissipated_tangential", "energy_dissipated_coulomb", "energy_residual"};
+  const std::set<std::string> energy_attrs = {"energy_gravity_work",
+                                              "energy_kinetic",
+                                              "energy_elastic",
+                                              "energy_dissipated_normal",
+                                              "energy_dissipated_tangential",
+                                              "energy_dissipated_coulomb",
+                                              "energy_residual"};
   // May differ between runs of one scene (README), or differ because the scene text names the key.
-  const std::set<std::string> run_attrs = {"threads", "command_line", "resumed", "wall_seconds", "scene",
-                                           "scene_sha256"};
+  const std::set<std::string> run_attrs = {"threads",      "command_line", "resumed",
+                                           "wall_seconds", "scene",        "scene_sha256"};
   for (const char* mu : {"0.5", "0"}) {
     SCOPED_TRACE(std::string("mu = ") + mu);
     const std::string scene = (dir / "s.toml").string() + " --set contact.mu=" + mu;
@@ -115,8 +119,8 @@ observe_every = 250
       const bool has_env = h.rfind("DEM_SIMD", 0) == 0;
       const std::string env = has_env ? h.substr(0, env_end) : "";
       const std::string opts = has_env ? h.substr(env_end + 1) : h;
-      const auto r = run_settle(scene + " --set run.energy_audit=false " + opts + " -o " + (dir / "off.h5").string(),
-                                dir, env);
+      const auto r =
+          run_settle(scene + " --set run.energy_audit=false " + opts + " -o " + (dir / "off.h5").string(), dir, env);
       ASSERT_EQ(r.rc, 0) << r.err;
       EXPECT_NE(r.err.find("no energy audit"), std::string::npos) << r.err;
       const auto off = dem::test::dataset_bytes((dir / "off.h5").string());
@@ -160,9 +164,9 @@ TEST(SettleCli, FromContinuesARun) {
 
 struct BadCase {
   const char* name;
-  const char* scene;      // scene text ("" = use kSmall)
-  const char* extra;      // extra command-line arguments
-  const char* must_say;   // a fragment the message must contain
+  const char* scene;     // scene text ("" = use kSmall)
+  const char* extra;     // extra command-line arguments
+  const char* must_say;  // a fragment the message must contain
 };
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};

@@ -71,10 +71,8 @@ struct Seen {
     std::set<std::pair<std::uint32_t, std::uint32_t>> now;
     for (const Contact& c : contacts) {
       now.insert({c.i, c.j});
-      if (c.j >= static_cast<std::uint32_t>(n))
-        ++bed;
-      else
-        ++grain;
+      if (c.j >= static_cast<std::uint32_t>(n)) ++bed;
+      else ++grain;
       if (mu > 0 && norm2(c.ft) >= mu * mu * c.fn * c.fn * (1 - 1e-9) && norm2(c.xi) > 0) ++sliding;
     }
     for (const auto& c : touching) opened += now.count(c) == 0;
@@ -204,10 +202,10 @@ TEST(SimdKernel, GrainLoopsAndRebuildTestsMatchScalarForAnyN) {
       sc.mu = mu;
       sc.energy_audit = audit;
       validate(sc);
-      auto ref = make_simulation(sc, drifting_grains(sc, fast),
-                                 SimOptions{.gravity = 0, .pair_kernel = PairKernel::scalar});
-      auto sim = make_simulation(sc, drifting_grains(sc, fast),
-                                 SimOptions{.gravity = 0, .pair_kernel = PairKernel::avx512});
+      auto ref =
+          make_simulation(sc, drifting_grains(sc, fast), SimOptions{.gravity = 0, .pair_kernel = PairKernel::scalar});
+      auto sim =
+          make_simulation(sc, drifting_grains(sc, fast), SimOptions{.gravity = 0, .pair_kernel = PairKernel::avx512});
       if (std::string(sim->pair_kernel()) != "avx512") continue;
       ++ran;
       SCOPED_TRACE(testing::Message() << "mu = " << mu << ", audit " << audit << ", fast grain " << fast);
@@ -355,26 +353,26 @@ TEST_P(AuditOff, TrajectoryBitwiseEqualToAuditedScalarRun) {
     if (c.mu > 0) {
       EXPECT_GT(seen.sliding, 1000);
     }
-    std::printf("%s, %s, mu = %g, %d thread(s): contact-steps %lld grain-grain, %lld grain-bed, %lld sliding; "
-                "%lld openings\n",
-                name, c.law == LawKind::hertz ? "hertz" : "hooke", c.mu, c.threads, static_cast<long long>(seen.grain),
-                static_cast<long long>(seen.bed), static_cast<long long>(seen.sliding),
-                static_cast<long long>(seen.opened));
+    std::printf(
+        "%s, %s, mu = %g, %d thread(s): contact-steps %lld grain-grain, %lld grain-bed, %lld sliding; "
+        "%lld openings\n",
+        name, c.law == LawKind::hertz ? "hertz" : "hooke", c.mu, c.threads, static_cast<long long>(seen.grain),
+        static_cast<long long>(seen.bed), static_cast<long long>(seen.sliding), static_cast<long long>(seen.opened));
   }
   omp_set_num_threads(threads_before);
   EXPECT_GE(ran, 1);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Variants, AuditOff,
-    testing::Values(AuditCase{0.5, LawKind::hooke, 1}, AuditCase{0.0, LawKind::hooke, 1},
-                    AuditCase{0.5, LawKind::hertz, 1}, AuditCase{0.0, LawKind::hertz, 1},
-                    AuditCase{0.5, LawKind::hooke, 2}, AuditCase{0.0, LawKind::hooke, 2},
-                    AuditCase{0.5, LawKind::hertz, 2}),
-    [](const testing::TestParamInfo<AuditCase>& i) {
-      return std::string(i.param.law == LawKind::hertz ? "Hertz" : "Hooke") +
-             (i.param.mu > 0 ? "Frictional" : "Frictionless") + std::to_string(i.param.threads) + "Threads";
-    });
+INSTANTIATE_TEST_SUITE_P(Variants, AuditOff,
+                         testing::Values(AuditCase{0.5, LawKind::hooke, 1}, AuditCase{0.0, LawKind::hooke, 1},
+                                         AuditCase{0.5, LawKind::hertz, 1}, AuditCase{0.0, LawKind::hertz, 1},
+                                         AuditCase{0.5, LawKind::hooke, 2}, AuditCase{0.0, LawKind::hooke, 2},
+                                         AuditCase{0.5, LawKind::hertz, 2}),
+                         [](const testing::TestParamInfo<AuditCase>& i) {
+                           return std::string(i.param.law == LawKind::hertz ? "Hertz" : "Hooke") +
+                                  (i.param.mu > 0 ? "Frictional" : "Frictionless") + std::to_string(i.param.threads) +
+                                  "Threads";
+                         });
 
 // The active list's bound, at its sharpest: two grains approaching head-on, each at the same speed, so their gap
 // closes twice as fast as either moves. Started just inside d + active_skin (in the list from the start) and just
@@ -408,10 +406,10 @@ TEST(ActiveList, HeadOnPairAtTheBoundIsCaughtInTime) {
 }
 
 // Hot grains (SimOptions::active_hot_steps): a pile at rest (a simple cubic lattice of spacing 1.0 d, touching
-// without overlap, 0.05 d above the bed, zero velocities) with the 6 grains of one top-layer row lifted 0.3 d and thrown down
-// at 3 √(gd) (3.4e-4 d per step: across active_skin/2 in 15 steps). They are listed with all their neighbour-list
-// pairs and left out of the active list's displacement test. The unaudited run must stay bitwise the audited
-// scalar run's while they crash into the pile, and rebuild its active list less often than with hot grains
+// without overlap, 0.05 d above the bed, zero velocities) with the 6 grains of one top-layer row lifted 0.3 d and
+// thrown down at 3 √(gd) (3.4e-4 d per step: across active_skin/2 in 15 steps). They are listed with all their
+// neighbour-list pairs and left out of the active list's displacement test. The unaudited run must stay bitwise the
+// audited scalar run's while they crash into the pile, and rebuild its active list less often than with hot grains
 // switched off (active_hot_steps = 0), which must stay bitwise the same too.
 TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
   for (const double mu : {0.5, 0.0}) {
@@ -457,10 +455,11 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
     EXPECT_GT(vz, -1.5) << "the thrown grains were stopped by the pile";
     // ... and the hot grains spared rebuilds of the active list.
     EXPECT_LT(2 * hot->timing().active_builds, cold->timing().active_builds);
-    std::printf("mu = %g: active-list builds in 1500 steps: %lld with hot grains, %lld without; v_z of a thrown "
-                "grain at the end %.3f\n",
-                mu, static_cast<long long>(hot->timing().active_builds),
-                static_cast<long long>(cold->timing().active_builds), vz);
+    std::printf(
+        "mu = %g: active-list builds in 1500 steps: %lld with hot grains, %lld without; v_z of a thrown "
+        "grain at the end %.3f\n",
+        mu, static_cast<long long>(hot->timing().active_builds), static_cast<long long>(cold->timing().active_builds),
+        vz);
   }
 }
 

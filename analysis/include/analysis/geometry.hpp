@@ -26,7 +26,9 @@ struct Profile {
   long first_bin = 0;          // index k of phi[0]
   std::vector<double> volume;  // sphere volume in each bin
   std::vector<double> phi;     // volume / (area · w)
-  [[nodiscard]] double centre(std::size_t i) const { return (static_cast<double>(first_bin + static_cast<long>(i)) + 0.5) * bin_width; }
+  [[nodiscard]] double centre(std::size_t i) const {
+    return (static_cast<double>(first_bin + static_cast<long>(i)) + 0.5) * bin_width;
+  }
 };
 Profile phi_profile(const std::vector<Vec3>& centres, const std::vector<double>& diameters, double area, double w);
 

@@ -31,9 +31,9 @@ struct MeasureOptions {
 };
 
 struct BulkRegion {
-  double bed_top = 0;   // highest bed-sphere top (lowest grain bottom when there is no bed)
-  double surface = 0;   // free surface: where φ(height) falls below half its plateau, scanning down from the top
-  double plateau = 0;   // median φ of the profile bins inside the bulk
+  double bed_top = 0;  // highest bed-sphere top (lowest grain bottom when there is no bed)
+  double surface = 0;  // free surface: where φ(height) falls below half its plateau, scanning down from the top
+  double plateau = 0;  // median φ of the profile bins inside the bulk
   double zmin = 0, zmax = 0;
   std::vector<std::size_t> grains;  // grains with zmin < z < zmax
 };

@@ -52,11 +52,11 @@ struct Packing {
   // Index i of the combined numbering (grains then bed) to its centre and diameter.
   [[nodiscard]] const Vec3& centre(std::int64_t i) const {
     return i < static_cast<std::int64_t>(grains.size()) ? grains[static_cast<std::size_t>(i)]
-                                                         : bed[static_cast<std::size_t>(i) - grains.size()];
+                                                        : bed[static_cast<std::size_t>(i) - grains.size()];
   }
   [[nodiscard]] double diameter(std::int64_t i) const {
     return i < static_cast<std::int64_t>(grains.size()) ? grain_diameter[static_cast<std::size_t>(i)]
-                                                         : bed_diameter[static_cast<std::size_t>(i) - grains.size()];
+                                                        : bed_diameter[static_cast<std::size_t>(i) - grains.size()];
   }
 };
 

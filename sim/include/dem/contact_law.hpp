@@ -24,9 +24,9 @@ namespace dem {
 enum class LawKind { hooke, hertz };
 
 struct ContactParams {
-  double kn = 2e5;       // mg/d
+  double kn = 2e5;  // mg/d
   double kt = 2e5 * 2 / 7;
-  double gamma_n = 0;    // sqrt(g/d)
+  double gamma_n = 0;  // sqrt(g/d)
   double gamma_t = 0;
   double mu = 0.5;
 };
@@ -72,8 +72,8 @@ inline double normal_force(const ContactParams& p, double delta, double vn, doub
 //   if |F_t| > μ|F_n|: F_t ← F_t μ|F_n|/|F_t| and xi ← −(F_t/f + m_eff γ_t v_tr)/k_t  (dashpot inside the cap);
 //   if xi was zero the capped force is zero.
 // `fn` is the signed normal force from normal_force(); `f` is law_factor(δ). Returns F_t on particle i.
-inline Vec3 tangential_force(const ContactParams& p, Vec3 n, Vec3 vtr, double fn, double f, double m_eff,
-                             double dt, bool update, Vec3& xi) {
+inline Vec3 tangential_force(const ContactParams& p, Vec3 n, Vec3 vtr, double fn, double f, double m_eff, double dt,
+                             bool update, Vec3& xi) {
   if (update) xi += dt * vtr;
   const double xin = dot(xi, n);
   if (update) xi -= xin * n;

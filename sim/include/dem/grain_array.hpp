@@ -33,13 +33,13 @@ struct StaggeredAllocator {
   // below the data records the block's start, so any instance frees any block.
   T* allocate(std::size_t n) {
     const std::size_t off = 64 + (slot * kStride) % (kPage - 64);
-    char* raw = static_cast<char*>(::operator new(n * sizeof(T) + off, std::align_val_t{kPage}));
+    char* raw = static_cast<char*>(::operator new (n * sizeof(T) + off, std::align_val_t{kPage}));
     char* data = raw + off;
     reinterpret_cast<char**>(data)[-1] = raw;
     return reinterpret_cast<T*>(data);
   }
   void deallocate(T* p, std::size_t) noexcept {
-    ::operator delete(reinterpret_cast<char**>(p)[-1], std::align_val_t{kPage});
+    ::operator delete (reinterpret_cast<char**>(p)[-1], std::align_val_t{kPage});
   }
   // Blocks are interchangeable between instances (see deallocate); the slot is a placement hint only.
   template <class U>

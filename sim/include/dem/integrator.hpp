@@ -67,10 +67,10 @@ struct GuardError : std::runtime_error {
 struct Observation {
   std::int64_t step;
   double time;
-  double ke;              // mean KE per grain, mgd
-  std::int64_t contacts;  // touching pairs
-  double max_overlap;     // d
-  double energy_residual; // relative residual of the energy balance (NaN without the energy audit)
+  double ke;               // mean KE per grain, mgd
+  std::int64_t contacts;   // touching pairs
+  double max_overlap;      // d
+  double energy_residual;  // relative residual of the energy balance (NaN without the energy audit)
 };
 
 // One contact of the current state (from the last force evaluation).
@@ -93,15 +93,15 @@ struct StepTiming {
   // every step that built a list (neighbour or active), timed in full.
   double neighbor = 0, forces = 0, integration = 0;
   std::int64_t steps = 0;
-  std::int64_t active_builds = 0;  // builds of the active list (no-audit variant; integrator.cpp)
+  std::int64_t active_builds = 0;     // builds of the active list (no-audit variant; integrator.cpp)
   std::int64_t nl_tests_skipped = 0;  // steps whose neighbour-list test the active list's bound made unnecessary
 };
 
 struct Energies {
-  double kinetic = 0;       // total, mgd
-  double elastic = 0;       // stored in contacts (0 without the energy audit: not computed)
-  double potential = 0;     // m g Σ z
-  double dissipated = 0;    // EnergyLedger::total() (0 without the energy audit)
+  double kinetic = 0;     // total, mgd
+  double elastic = 0;     // stored in contacts (0 without the energy audit: not computed)
+  double potential = 0;   // m g Σ z
+  double dissipated = 0;  // EnergyLedger::total() (0 without the energy audit)
 };
 
 // Type-erased simulation: the law, the friction variant and the energy-audit variant are chosen once, in
@@ -187,10 +187,10 @@ struct RunRecord {
 };
 
 struct RunHooks {
-  std::function<void(const std::string&)> progress;                        // ~every 10 s
-  std::function<bool()> checkpoint_due;                                    // polled every 1024 steps
-  std::function<void(const Simulation&, const RunRecord&)> checkpoint;     // write one
-  const volatile std::sig_atomic_t* stop_flag = nullptr;                   // set by SIGTERM/SIGINT
+  std::function<void(const std::string&)> progress;                     // ~every 10 s
+  std::function<bool()> checkpoint_due;                                 // polled every 1024 steps
+  std::function<void(const Simulation&, const RunRecord&)> checkpoint;  // write one
+  const volatile std::sig_atomic_t* stop_flag = nullptr;                // set by SIGTERM/SIGINT
 };
 
 // Starts a record for a run beginning at the simulation's current state.
@@ -201,8 +201,7 @@ RunRecord begin_run(const Simulation& sim);
 // frame_every steps (and first/last). Returns true when finished, false when stopped by *stop_flag (the
 // caller then checkpoints). Guards (GuardError): NaN/Inf; overlap > max_overlap; a grain below the bed
 // (z < −d) or far above the pile (z > record.z_limit); KE growing above 10⁶ ke_stop after settling began.
-bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& record,
-                 const RunHooks& hooks);
+bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& record, const RunHooks& hooks);
 
 // Relative residual of the energy balance for the record's reference; NaN without the energy audit.
 double energy_residual(const Simulation& sim, const RunRecord& record);

@@ -12,7 +12,7 @@
 namespace dem {
 
 struct NeighborList {
-  double cutoff = 1.1;  // d + skin
+  double cutoff = 1.1;                   // d + skin
   std::vector<std::uint32_t> row_start;  // [N+1] into j
   std::vector<std::uint32_t> j;          // partner of pair k
   std::vector<std::uint32_t> i_of;       // owner of pair k

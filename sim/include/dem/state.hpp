@@ -21,9 +21,7 @@ struct ContactHistory {
   std::vector<std::uint64_t> keys;
   std::vector<Vec3> xi;
 
-  static std::uint64_t key(std::uint32_t i, std::uint32_t j) {
-    return (static_cast<std::uint64_t>(i) << 32) | j;
-  }
+  static std::uint64_t key(std::uint32_t i, std::uint32_t j) { return (static_cast<std::uint64_t>(i) << 32) | j; }
   // Replace the key set by `new_keys` (sorted), keeping ξ of surviving keys and zero for new ones.
   void rekey(const std::vector<std::uint64_t>& new_keys) {
     std::vector<Vec3> nxi(new_keys.size());
@@ -47,18 +45,18 @@ struct EnergyLedger {
 
 struct State {
   std::uint32_t grain_of(std::size_t slot) const { return id.empty() ? static_cast<std::uint32_t>(slot) : id[slot]; }
-  std::int64_t n = 0;                 // grains
+  std::int64_t n = 0;  // grains
   // Grain number of each storage slot when the simulation keeps grains sorted by cell for memory locality
   // (N ≥ SimOptions::sort_min); empty means slot = grain number. Outputs are always in grain numbers.
   std::vector<std::uint32_t> id;
   Box box;
   GrainArray pos = grain_array(grain_slot::pos), vel = grain_array(grain_slot::vel);  // grains
   GrainArray omega = grain_array(grain_slot::omega);  // spins; empty in the frictionless variant
-  std::vector<Vec3> bed;              // frozen bed sphere centres
+  std::vector<Vec3> bed;                              // frozen bed sphere centres
   std::int64_t step = 0;
   double time = 0;
-  ContactHistory history;             // empty in the frictionless variant
-  bool ke_armed = false;              // the ke_stop criterion is active (see run_to_rest)
+  ContactHistory history;  // empty in the frictionless variant
+  bool ke_armed = false;   // the ke_stop criterion is active (see run_to_rest)
   EnergyLedger dissipated;
 };
 
