@@ -20,6 +20,13 @@ find_package(GSL REQUIRED)
 find_package(GTest REQUIRED)
 find_package(OpenSSL REQUIRED)
 
+# Compile options of the simulator that its results depend on: no FMA contraction, so that the SIMD pair kernels
+# (AVX-512/AVX2 target regions) round exactly as the scalar one. Used by sim/ and recorded by BuildInfo.cmake.
+set(SILBERT_SIM_OPTIONS "")
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(SILBERT_SIM_OPTIONS -ffp-contract=off)
+endif()
+
 include(cmake/BuildInfo.cmake)
 
 add_subdirectory(sim)

@@ -6,8 +6,8 @@ target_include_directories(silbert_sim PUBLIC include)
 target_include_directories(silbert_sim SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(silbert_sim PUBLIC OpenMP::OpenMP_CXX PRIVATE toml11::toml11 ${HDF5_C_LIBRARIES} OpenSSL::Crypto)
 target_compile_features(silbert_sim PUBLIC cxx_std_20)
-# No FMA contraction: the SIMD pair kernels (AVX-512/AVX2 target regions) must round exactly as the scalar one.
-target_compile_options(silbert_sim PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+# SILBERT_SIM_OPTIONS (top-level CMakeLists.txt): no FMA contraction, so the SIMD kernels round as the scalar one.
+target_compile_options(silbert_sim PRIVATE ${SILBERT_SIM_OPTIONS})
 
 add_executable(settle src/settle_main.cpp)
 target_link_libraries(settle PRIVATE Silbert::sim Silbert::buildinfo CLI11::CLI11)

@@ -67,6 +67,14 @@ void write_ds(hid_t parent, const char* name, hid_t mem_type, hid_t file_type, c
 void write_doubles(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const double* data) {
   write_ds(parent, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, dims, data);
 }
+void attr_string(hid_t obj, const char* name, const std::string& value);
+// A dataset with a dimension, with its H5MD `unit` attribute (units.hpp); dimensionless ones and counts have none.
+void write_doubles(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const double* data,
+                   const char* unit) {
+  write_doubles(parent, name, dims, data);
+  H ds(checked(H5Dopen2(parent, name, H5P_DEFAULT), name), H5Dclose);
+  attr_string(ds, "unit", unit);
+}
 void write_int64s(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const std::int64_t* data) {
   write_ds(parent, name, H5T_NATIVE_INT64, H5T_STD_I64LE, dims, data);
 }
@@ -107,7 +115,7 @@ void attr_ints(hid_t obj, const char* name, const std::vector<std::int32_t>& v) 
 
 // H5MD time-dependent element: group with value [F][N][3], step [F], time [F].
 void write_element(hid_t parent, const char* name, const std::vector<Frame>& frames, std::vector<Vec3> Frame::*member,
-                   std::size_t n) {
+                   std::size_t n, const char* unit) {
   H g(make_group(parent, name), H5Gclose);
   std::vector<double> buf;
   buf.reserve(frames.size() * n * 3);
@@ -122,9 +130,9 @@ void write_element(hid_t parent, const char* name, const std::vector<Frame>& fra
     steps.push_back(f.step);
     times.push_back(f.time);
   }
-  write_doubles(g, "value", {frames.size(), n, 3}, buf.data());
+  write_doubles(g, "value", {frames.size(), n, 3}, buf.data(), unit);
   write_int64s(g, "step", {frames.size()}, steps.data());
-  write_doubles(g, "time", {frames.size()}, times.data());
+  write_doubles(g, "time", {frames.size()}, times.data(), units::time_name);
 }
 
 std::vector<double> flatten(std::span<const Vec3> v) {
@@ -176,19 +184,20 @@ void write_file(hid_t file, const OutputData& d) {
     double top = 0;
     for (const auto& p : d.final_state.pos) top = std::max(top, p.z + units::radius);
     const double edges[3] = {d.final_state.box.lx, d.final_state.box.ly, top};
-    write_doubles(box, "edges", {3}, edges);
-    write_element(grains, "position", d.frames, &Frame::pos, n);
-    write_element(grains, "velocity", d.frames, &Frame::vel, n);
-    if (d.frictional) write_element(grains, "angular_velocity", d.frames, &Frame::omega, n);
+    write_doubles(box, "edges", {3}, edges, units::length_name);
+    write_element(grains, "position", d.frames, &Frame::pos, n, units::length_name);
+    write_element(grains, "velocity", d.frames, &Frame::vel, n, units::velocity_name);
+    if (d.frictional)
+      write_element(grains, "angular_velocity", d.frames, &Frame::omega, n, units::angular_velocity_name);
     std::vector<double> diam(n, units::diameter);
-    write_doubles(grains, "diameter", {n}, diam.data());
+    write_doubles(grains, "diameter", {n}, diam.data(), units::length_name);
   }
   {
     H bed(make_group(particles, "bed"), H5Gclose);
     const auto flat = flatten(d.final_state.bed);
-    write_doubles(bed, "position", {d.final_state.bed.size(), 3}, flat.data());
+    write_doubles(bed, "position", {d.final_state.bed.size(), 3}, flat.data(), units::length_name);
     std::vector<double> diam(d.final_state.bed.size(), units::diameter);
-    write_doubles(bed, "diameter", {diam.size()}, diam.data());
+    write_doubles(bed, "diameter", {diam.size()}, diam.data(), units::length_name);
   }
   {
     H c(make_group(file, "contacts"), H5Gclose);
@@ -206,11 +215,11 @@ void write_file(hid_t file, const OutputData& d) {
       xi.push_back(k.xi);
     }
     write_int64s(c, "pairs", {m, 2}, pairs.data());
-    write_doubles(c, "overlap", {m}, ov.data());
+    write_doubles(c, "overlap", {m}, ov.data(), units::length_name);
     write_doubles(c, "normal_vector", {m, 3}, flatten(nv).data());
-    write_doubles(c, "normal_force", {m}, fn.data());
-    write_doubles(c, "tangential_force", {m, 3}, flatten(ft).data());
-    if (d.frictional) write_doubles(c, "tangential_displacement", {m, 3}, flatten(xi).data());
+    write_doubles(c, "normal_force", {m}, fn.data(), units::force_name);
+    write_doubles(c, "tangential_force", {m, 3}, flatten(ft).data(), units::force_name);
+    if (d.frictional) write_doubles(c, "tangential_displacement", {m, 3}, flatten(xi).data(), units::length_name);
     const auto& last = d.frames.back();
     attr_scalar<std::int64_t>(c, "step", H5T_NATIVE_INT64, H5T_STD_I64LE, last.step);
     attr_scalar<double>(c, "time", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, last.time);
@@ -223,11 +232,11 @@ void write_file(hid_t file, const OutputData& d) {
       H g(make_group(obs, name), H5Gclose);
       write_value(static_cast<hid_t>(g));
       write_int64s(g, "step", {s}, steps.data());
-      write_doubles(g, "time", {s}, times.data());
+      write_doubles(g, "time", {s}, times.data(), units::time_name);
     };
-    element("kinetic_energy", [&](hid_t g) { write_doubles(g, "value", {s}, ke.data()); });
+    element("kinetic_energy", [&](hid_t g) { write_doubles(g, "value", {s}, ke.data(), units::energy_name); });
     element("contacts", [&](hid_t g) { write_int64s(g, "value", {s}, contacts.data()); });
-    element("max_overlap", [&](hid_t g) { write_doubles(g, "value", {s}, mo.data()); });
+    element("max_overlap", [&](hid_t g) { write_doubles(g, "value", {s}, mo.data(), units::length_name); });
     if (d.energy_audit) element("energy_residual", [&](hid_t g) { write_doubles(g, "value", {s}, res.data()); });
   }
   {
@@ -374,13 +383,28 @@ LoadedState read_state(const std::string& path) {
   std::vector<hsize_t> dims;
   auto pos = read_doubles(file, "/particles/grains/position/value", path, dims);
   assign_from(out.state.pos, last_frame(pos, dims));
+  const std::vector<hsize_t> pos_dims = dims;
+  // The state is the last frame of each element: they must be the same frames of the same grains.
+  auto same_frames = [&](const char* element, const std::vector<hsize_t>& d) {
+    if (d != pos_dims) {
+      auto shape = [](const std::vector<hsize_t>& v) {
+        std::string t = "[";
+        for (std::size_t i = 0; i < v.size(); ++i) t += (i ? "][" : "") + std::to_string(v[i]);
+        return t + "]";
+      };
+      throw InputError("'" + path + "': /particles/grains/" + element + "/value has shape " + shape(d) +
+                       ", position/value " + shape(pos_dims) + "; they must match (frames, grains, 3)");
+    }
+  };
   auto vel = read_doubles(file, "/particles/grains/velocity/value", path, dims);
+  same_frames("velocity", dims);
   assign_from(out.state.vel, last_frame(vel, dims));
   if (out.state.pos.empty() || out.state.vel.size() != out.state.pos.size())
     throw InputError("'" + path + "': position/velocity datasets have inconsistent shapes");
   out.state.n = static_cast<std::int64_t>(out.state.pos.size());
   if (H5Lexists(file, "/particles/grains/angular_velocity", H5P_DEFAULT) > 0) {
     auto om = read_doubles(file, "/particles/grains/angular_velocity/value", path, dims);
+    same_frames("angular_velocity", dims);
     assign_from(out.state.omega, last_frame(om, dims));
   }
   auto bed = read_doubles(file, "/particles/bed/position", path, dims);
@@ -470,7 +494,7 @@ struct Reader {
 }  // namespace
 
 void write_checkpoint(const std::string& path, const Simulation& sim, const RunRecord& rec,
-                      const std::string& scene_text, const std::string& scene_sha256) {
+                      const std::string& scene_text, const std::string& scene_sha256, const std::string& writer_build) {
   const State& s = sim.state();
   const Carry c = sim.carry();
   // Only touching pairs carry a non-zero Δs_t.
@@ -485,6 +509,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunR
     attr_string(f, "schema", kCheckpointSchema);
     attr_string(f, "scene", scene_text);
     attr_string(f, "scene_sha256", scene_sha256);
+    attr_string(f, "writer_build", writer_build);
     attr_i(f, "n", s.n);
     attr_d(f, "lx", s.box.lx);
     attr_d(f, "ly", s.box.ly);
@@ -519,9 +544,11 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const RunR
     write_int64s(f, "obs_contacts", {no}, oc.data());
     write_doubles(f, "obs_max_overlap", {no}, om.data());
     write_doubles(f, "obs_residual", {no}, orr.data());
-    write_element(f, "frame_pos", rec.frames, &Frame::pos, static_cast<std::size_t>(s.n));
-    write_element(f, "frame_vel", rec.frames, &Frame::vel, static_cast<std::size_t>(s.n));
-    if (!s.omega.empty()) write_element(f, "frame_omega", rec.frames, &Frame::omega, static_cast<std::size_t>(s.n));
+    write_element(f, "frame_pos", rec.frames, &Frame::pos, static_cast<std::size_t>(s.n), units::length_name);
+    write_element(f, "frame_vel", rec.frames, &Frame::vel, static_cast<std::size_t>(s.n), units::velocity_name);
+    if (!s.omega.empty())
+      write_element(f, "frame_omega", rec.frames, &Frame::omega, static_cast<std::size_t>(s.n),
+                    units::angular_velocity_name);
   });
 }
 
@@ -538,6 +565,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   Checkpoint c;
   c.scene_text = read_attr_string(file, "scene");
   c.scene_sha256 = read_attr_string(file, "scene_sha256");
+  c.writer_build = read_attr_string(file, "writer_build");
   State& s = c.state;
   s.n = r.i("n");
   s.box = Box{r.d("lx"), r.d("ly")};

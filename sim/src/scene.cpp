@@ -3,7 +3,9 @@
 #include <openssl/evp.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <toml.hpp>
@@ -32,12 +34,24 @@ double get_double(const toml::value& v, const std::string& key) {
   throw InputError("scene key '" + key + "' must be a number, got " + toml::format(v));
 }
 std::int64_t get_int(const toml::value& v, const std::string& key) {
+  // toml11 saturates an integer literal beyond 64 bits to the type's limits instead of failing; those two values
+  // are outside every key's accepted range, so they are refused here rather than taken as given.
+  if (v.is_integer() && (v.as_integer() == INT64_MAX || v.as_integer() == INT64_MIN))
+    throw InputError("scene key '" + key + "' is outside the 64-bit integer range; accepted: integers -" +
+                     "9223372036854775807 ... 9223372036854775806");
   if (v.is_integer()) return v.as_integer();
   if (v.is_floating()) {
     const double d = v.as_floating();
     if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9e18) return static_cast<std::int64_t>(d);
   }
   throw InputError("scene key '" + key + "' must be an integer, got " + toml::format(v));
+}
+
+// The keys of each section, as the unknown-key message lists them.
+std::string accepted_keys(const std::string& section) {
+  if (section == "packing") return "n, cell, phi_initial, seed, initial_ke";
+  if (section == "contact") return "law, kn, kt_over_kn, restitution, gamma_n, gamma_t_over_gamma_n, mu";
+  return "dt_factor, ke_stop, max_steps, skin, frame_every, observe_every, max_overlap, energy_audit";
 }
 
 void apply_table(Scene& s, const toml::value& root) {
@@ -88,7 +102,8 @@ void apply_table(Scene& s, const toml::value& root) {
           throw InputError("scene key 'run.energy_audit' must be a boolean, got " + toml::format(v) +
                            "; accepted: true, false");
         s.energy_audit = v.as_boolean();
-      } else throw InputError("unknown scene key '" + k + "' (see README.md, \"Scene file\", for the accepted keys)");
+      } else
+        throw InputError("unknown scene key '" + k + "'; accepted in [" + section + "]: " + accepted_keys(section));
     }
   }
 }
@@ -141,7 +156,7 @@ void validate(const Scene& s) {
   check_range("packing.cell[0]", s.cell_x, 2.0, 1e4, false, false, "d");
   check_range("packing.cell[1]", s.cell_y, 2.0, 1e4, false, false, "d");
   check_range("packing.phi_initial", s.phi_initial, 0.0, 0.35, true, false);
-  check_int("packing.seed", s.seed, 0, INT64_MAX);
+  check_int("packing.seed", s.seed, 0, INT64_MAX - 1);
   check_range("packing.initial_ke", s.initial_ke, 0.0, 1e4, false, false, "mgd");
   check_range("contact.kn", s.kn, 0.0, 1e12, true, false, "mg/d");
   check_range("contact.kt_over_kn", s.kt_over_kn, 0.0, 10.0, false, false);
@@ -149,16 +164,17 @@ void validate(const Scene& s) {
   if (s.gamma_n) check_range("contact.gamma_n", *s.gamma_n, 0.0, 1e8, false, false, "sqrt(g/d)");
   if (s.law == LawKind::hertz && !s.gamma_n)
     throw InputError(
-        "scene key 'contact.restitution' cannot be used with contact.law = \"hertz\" (the restitution "
-        "of Hertz contacts depends on impact speed); give 'contact.gamma_n' instead");
+        "contact.law = \"hertz\" needs scene key 'contact.gamma_n' (accepted: [0, 1e8] sqrt(g/d)); "
+        "'contact.restitution' (given or by default) applies to \"hooke\" only: the restitution of Hertz "
+        "contacts depends on the impact speed");
   check_range("contact.gamma_t_over_gamma_n", s.gamma_t_over_gamma_n, 0.0, 10.0, false, false);
   check_range("contact.mu", s.mu, 0.0, 1e6, false, false);
   check_range("run.dt_factor", s.dt_factor, 0.0, 1.0, true, false, "sqrt(m/k_n)");
   check_range("run.ke_stop", s.ke_stop, 0.0, 1.0, true, false, "mgd");
   check_int("run.max_steps", s.max_steps, 1, 1'000'000'000'000);
   check_range("run.skin", s.skin, 0.0, 1.0, true, false, "d");
-  check_int("run.frame_every", s.frame_every, 0, INT64_MAX);
-  check_int("run.observe_every", s.observe_every, 1, INT64_MAX);
+  check_int("run.frame_every", s.frame_every, 0, INT64_MAX - 1);
+  check_int("run.observe_every", s.observe_every, 1, INT64_MAX - 1);
   check_range("run.max_overlap", s.max_overlap, 0.0, 0.5, true, false, "d");
   // A step longer than a tenth of the (grain–grain) collision time resolves the contact too coarsely.
   const double gn = s.gamma_n_value();
@@ -180,6 +196,8 @@ Scene scene_from_text(const std::string& text, const std::string& name) {
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError("scene file '" + path + "' is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read scene file '" + path + "'");
   std::stringstream ss;
@@ -191,6 +209,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     const auto dot = o.find('.');
     if (eq == std::string::npos || dot == std::string::npos || dot > eq)
       throw InputError("--set '" + o + "': expected section.key=value");
+    // One key per --set: a line break would let the value smuggle in further keys.
+    if (o.find_first_of("\n\r") != std::string::npos)
+      throw InputError("--set '" + o + "': the value must be on one line (one section.key=value per --set)");
     const std::string section = o.substr(0, dot);
     const std::string key = o.substr(dot + 1, eq - dot - 1);
     const std::string value = o.substr(eq + 1);

@@ -5,9 +5,11 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -33,6 +35,28 @@ std::string output_scene_sha(const std::string& path) {
     return {};
   }
 }
+
+// The flags the simulator was compiled with: every target's, then sim/'s own (cmake/BuildInfo.cmake).
+std::string sim_cxx_flags() {
+  const std::string common = build_info::cxx_flags, own = build_info::sim_flags;
+  return own.empty() ? common : common.empty() ? own : common + " " + own;
+}
+
+// One line that tells builds apart: commit (and the diff's SHA-256 when the tree was dirty), compiler, flags,
+// build type. Written into checkpoints and compared on --resume.
+std::string build_identity() {
+  std::string id = std::string("git ") + build_info::git_commit;
+  if (build_info::git_dirty) id += std::string(" dirty diff-sha256 ") + build_info::git_diff_sha256;
+  return id + "; " + build_info::compiler + "; " + sim_cxx_flags() + "; " + build_info::build_type;
+}
+
+// SHA-256 of a file's bytes (the --from state's identity).
+std::string file_sha256(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return dem::sha256_hex(bytes.str());
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -52,15 +76,23 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", max_steps, "override run.max_steps")
       ->check(CLI::Range(int64_t{1}, int64_t{1'000'000'000'000}));
   app.add_flag("--print-scene", print_scene, "print the resolved scene and its SHA-256, then exit");
-  app.add_option("--checkpoint", checkpoint_path, "write an exact checkpoint here periodically and on SIGTERM/SIGINT");
+  auto* checkpoint_opt = app.add_option("--checkpoint", checkpoint_path,
+                                        "write an exact checkpoint here periodically and on SIGTERM/SIGINT");
   app.add_option("--checkpoint-every", checkpoint_every, "seconds of wall time between checkpoints (default 600)")
-      ->check(CLI::Range(0.01, 1e7));
+      ->check(CLI::Range(0.01, 1e7))
+      ->needs(checkpoint_opt);
   app.add_flag("--resume", resume, "continue from --checkpoint if it exists (else start afresh)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "settle: " << e.what() << " (settle --help lists the options)\n";
+    return kExitInput;
+  }
+  // CLI::Range lets NaN through (every comparison with it is false).
+  if (!std::isfinite(checkpoint_every)) {
+    std::cerr << "settle: --checkpoint-every " << checkpoint_every << ": accepted: [0.01, 1e7] seconds\n";
+    return kExitInput;
   }
   std::ostringstream cmdline;
   for (int i = 0; i < argc; ++i) cmdline << (i ? " " : "") << argv[i];
@@ -75,6 +107,11 @@ int main(int argc, char** argv) {
   }
   if (print_scene) {
     std::cout << scene.to_toml() << "# sha256 " << scene.sha256() << "\n";
+    std::cout.flush();
+    if (!std::cout) {
+      std::cerr << "settle: cannot write the scene to standard output\n";
+      return kExitIo;
+    }
     return 0;
   }
   if (out_path.empty()) {
@@ -83,15 +120,29 @@ int main(int argc, char** argv) {
   }
   {
     namespace fs = std::filesystem;
-    const fs::path parent = fs::absolute(out_path).parent_path();
     std::error_code ec;
-    if (!fs::is_directory(parent, ec)) {
-      std::cerr << "settle: output directory '" << parent.string() << "' does not exist\n";
-      return kExitIo;
+    if (!checkpoint_path.empty() && fs::weakly_canonical(out_path, ec) == fs::weakly_canonical(checkpoint_path, ec)) {
+      std::cerr << "settle: -o and --checkpoint name the same file '" << out_path << "'; give two different files\n";
+      return kExitInput;
     }
-    if (::access(parent.c_str(), W_OK) != 0) {
-      std::cerr << "settle: output directory '" << parent.string() << "' is not writable\n";
-      return kExitIo;
+    // Both files are renamed into place: the directory must take a new file, and what is there now must be an
+    // earlier file of ours (a regular file), never a directory or a device.
+    for (const auto& [what, path] : {std::pair{"output", out_path}, std::pair{"checkpoint", checkpoint_path}}) {
+      if (path.empty()) continue;
+      const fs::path parent = fs::absolute(path).parent_path();
+      if (!fs::is_directory(parent, ec)) {
+        std::cerr << "settle: " << what << " directory '" << parent.string() << "' does not exist\n";
+        return kExitIo;
+      }
+      if (::access(parent.c_str(), W_OK) != 0) {
+        std::cerr << "settle: " << what << " directory '" << parent.string() << "' is not writable\n";
+        return kExitIo;
+      }
+      if (fs::exists(path, ec) && !fs::is_regular_file(path, ec)) {
+        std::cerr << "settle: " << what << " '" << path << "' exists and is not a regular file; accepted: a new "
+                  << "file or an earlier " << what << "\n";
+        return kExitIo;
+      }
     }
   }
   if (threads > 0) omp_set_num_threads(threads);
@@ -110,6 +161,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<dem::Simulation> sim;
   dem::RunRecord record;
   bool resumed = false;
+  std::string checkpoint_build, from_sha;
   try {
     if (resume && std::filesystem::exists(checkpoint_path)) {
       auto ck = dem::read_checkpoint(checkpoint_path);
@@ -120,17 +172,28 @@ int main(int argc, char** argv) {
       sim = dem::make_simulation(scene, std::move(ck.state), {}, &ck.carry);
       record = std::move(ck.record);
       resumed = true;
+      checkpoint_build = ck.writer_build;
+      // Bitwise continuation holds for the build that wrote the checkpoint; another one continues correctly but
+      // may round differently. Allowed (a sweep may be resumed after an update), said, and recorded.
+      if (checkpoint_build != build_identity())
+        std::cerr << "settle: warning: checkpoint written by another build ("
+                  << (checkpoint_build.empty() ? std::string("not recorded") : checkpoint_build)
+                  << "); the output records it as checkpoint_build\n";
       std::cerr << "settle: resuming from " << checkpoint_path << " at step " << sim->state().step << "\n";
     } else {
       dem::State initial;
       if (!from_path.empty()) {
         auto loaded = dem::read_state(from_path);
+        from_sha = file_sha256(from_path);
         initial = std::move(loaded.state);
         if (initial.n != scene.n)
           throw dem::InputError("--from state has " + std::to_string(initial.n) +
                                 " grains but packing.n = " + std::to_string(scene.n) + "; they must match");
         if (initial.box.lx != scene.cell_x || initial.box.ly != scene.cell_y)
-          throw dem::InputError("--from state's cell differs from packing.cell; they must match");
+          throw dem::InputError("--from state's cell is [" + std::to_string(initial.box.lx) + ", " +
+                                std::to_string(initial.box.ly) + "] d but packing.cell = [" +
+                                std::to_string(scene.cell_x) + ", " + std::to_string(scene.cell_y) +
+                                "] d; they must match");
         if (initial.omega.size() != initial.pos.size()) initial.omega.assign(initial.pos.size(), dem::Vec3{});
         for (std::size_t i = 0; i < initial.pos.size(); ++i)
           if (initial.pos[i].z < 0)
@@ -158,12 +221,15 @@ int main(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
   auto last_checkpoint = clock::now();
   auto save_checkpoint = [&](const dem::Simulation& s, const dem::RunRecord& r) {
+    bool ok = true;
     try {
-      dem::write_checkpoint(checkpoint_path, s, r, scene_text, scene_sha);
+      dem::write_checkpoint(checkpoint_path, s, r, scene_text, scene_sha, build_identity());
     } catch (const std::exception& e) {
       std::cerr << "settle: warning: checkpoint not written (" << e.what() << "); the previous one is kept\n";
+      ok = false;
     }
     last_checkpoint = clock::now();
+    return ok;
   };
   dem::RunHooks hooks;
   hooks.progress = [](const std::string& line) { std::cerr << "settle: " << line << std::endl; };
@@ -171,7 +237,7 @@ int main(int argc, char** argv) {
     hooks.checkpoint_due = [&] {
       return clock::now() - last_checkpoint > std::chrono::duration<double>(checkpoint_every);
     };
-    hooks.checkpoint = save_checkpoint;
+    hooks.checkpoint = [&](const dem::Simulation& s, const dem::RunRecord& r) { save_checkpoint(s, r); };
   }
   hooks.stop_flag = &g_stop;
   bool finished = false;
@@ -186,9 +252,13 @@ int main(int argc, char** argv) {
     if (checkpoint_path.empty()) {
       std::cerr << "settle: interrupted at step " << sim->state().step << "; no --checkpoint was given, nothing kept\n";
     } else {
-      save_checkpoint(*sim, record);
-      std::cerr << "settle: interrupted at step " << sim->state().step << "; checkpoint written to " << checkpoint_path
-                << " (continue with --resume)\n";
+      if (save_checkpoint(*sim, record))
+        std::cerr << "settle: interrupted at step " << sim->state().step << "; checkpoint written to "
+                  << checkpoint_path << " (continue with --resume)\n";
+      else
+        std::cerr << "settle: interrupted at step " << sim->state().step << "; no new checkpoint ("
+                  << (std::filesystem::exists(checkpoint_path) ? "the previous one is kept" : "none was written")
+                  << ")\n";
     }
     return kExitInterrupted;
   }
@@ -210,14 +280,17 @@ int main(int argc, char** argv) {
   P["seed"] = scene.seed;
   P["git_commit"] = std::string(build_info::git_commit);
   P["git_dirty"] = static_cast<std::int64_t>(build_info::git_dirty);
+  P["git_diff_sha256"] = std::string(build_info::git_diff_sha256);
   P["compiler"] = std::string(build_info::compiler);
-  P["cxx_flags"] = std::string(build_info::cxx_flags);
+  P["cxx_flags"] = sim_cxx_flags();
   P["build_type"] = std::string(build_info::build_type);
   P["hdf5_version"] = std::string(build_info::hdf5_version);
   P["threads"] = static_cast<std::int64_t>(used_threads);
   P["command_line"] = cmdline.str();
   P["from"] = from_path;
+  P["from_sha256"] = from_sha;
   P["resumed"] = static_cast<std::int64_t>(resumed);
+  if (resumed) P["checkpoint_build"] = checkpoint_build;
   P["stop_reason"] = record.stop_reason;
   P["steps"] = st.step;
   P["wall_seconds"] = record.wall_seconds;
@@ -241,6 +314,12 @@ int main(int argc, char** argv) {
   P["unit_length"] = std::string(dem::units::length_name);
   P["unit_mass"] = std::string(dem::units::mass_name);
   P["unit_time"] = std::string(dem::units::time_name);
+  P["unit_velocity"] = std::string(dem::units::velocity_name);
+  P["unit_angular_velocity"] = std::string(dem::units::angular_velocity_name);
+  P["unit_force"] = std::string(dem::units::force_name);
+  P["unit_energy"] = std::string(dem::units::energy_name);
+  P["unit_stiffness"] = std::string(dem::units::stiffness_name);
+  P["unit_damping"] = std::string(dem::units::damping_name);
   try {
     dem::write_output(out_path, out);
   } catch (const std::exception& e) {

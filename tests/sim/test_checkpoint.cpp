@@ -149,4 +149,55 @@ TEST(CheckpointInput, CorruptedCheckpointIsRefused) {
   fs::remove_all(dir);
 }
 
+// A checkpoint names the build that wrote it; a resumed output records it (`checkpoint_build`), and a resume by
+// another build says so (the continuation is then correct but not guaranteed bitwise).
+TEST(CheckpointInput, AResumeRecordsTheBuildThatWroteTheCheckpoint) {
+  const fs::path dir = fs::temp_directory_path() / ("silbert_ckbuild_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string scene = kScene;  // 60000 steps, ~1 s here; the SIGTERM comes at 0.2 s
+  scene.replace(scene.find("max_steps = 300000"), 18, "max_steps = 60000");
+  std::ofstream(dir / "s.toml") << scene;
+  const std::string run = dem::test::bin_dir() + "/settle " + (dir / "s.toml").string() + " -o " +
+                          (dir / "o.h5").string() + " --checkpoint " + (dir / "ck.h5").string() + " --resume 2> " +
+                          (dir / "err.txt").string();
+  auto err = [&] {
+    std::ifstream in(dir / "err.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  auto recorded = [&] {
+    const auto par = dem::test::attribute_bytes((dir / "o.h5").string(), "/parameters");
+    if (!par.count("checkpoint_build")) return std::string("(none)");
+    const auto& b = par.at("checkpoint_build");
+    return std::string(std::string(b.begin(), b.end()).c_str());  // stored without a terminator when it fills the type
+  };
+  for (const bool other : {false, true}) {
+    SCOPED_TRACE(other ? "resumed by another build" : "resumed by the same build");
+    fs::remove(dir / "o.h5");
+    ASSERT_EQ(sh("timeout --preserve-status -s TERM 0.2 " + run), 5) << "SIGTERM must checkpoint and exit 5: " << err();
+    std::string writer = dem::read_checkpoint((dir / "ck.h5").string()).writer_build;
+    EXPECT_EQ(writer.rfind("git ", 0), 0u) << writer;
+    if (other) {  // as if an older binary had written it
+      writer = "git 0000000; another compiler";
+      hid_t f = H5Fopen((dir / "ck.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+      ASSERT_GE(H5Adelete(f, "writer_build"), 0);
+      hid_t t = H5Tcopy(H5T_C_S1);
+      H5Tset_size(t, writer.size() + 1);
+      hid_t sp = H5Screate(H5S_SCALAR);
+      hid_t a = H5Acreate2(f, "writer_build", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, t, writer.c_str());
+      H5Aclose(a);
+      H5Sclose(sp);
+      H5Tclose(t);
+      H5Fclose(f);
+    }
+    ASSERT_EQ(sh(run), 0) << err();
+    EXPECT_EQ(err().find("another build") != std::string::npos, other) << err();
+    EXPECT_EQ(recorded(), writer);
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -5,9 +5,11 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 
+#include "dem/scene.hpp"
 #include "h5compare.hpp"
 #include "test_support.hpp"
 
@@ -149,6 +151,63 @@ observe_every = 250
   fs::remove_all(dir);
 }
 
+// Units (README, "Output layout"): an H5MD `unit` attribute on every dataset with a dimension, none on the
+// dimensionless ones and the counts, and the unit_* attributes of /parameters; the build is identified (commit,
+// diff hash when dirty, the simulator's own flags).
+TEST(SettleCli, DatasetsCarryTheirUnitsAndTheBuildIsRecorded) {
+  const auto dir = temp_dir("units");
+  write(dir / "s.toml", kSmall);
+  ASSERT_EQ(run_settle((dir / "s.toml").string() + " -o " + (dir / "a.h5").string(), dir).rc, 0);
+  const std::map<std::string, std::string> want = {
+      {"particles/grains/box/edges", "d"},
+      {"particles/grains/position/value", "d"},
+      {"particles/grains/position/time", "sqrt(d/g)"},
+      {"particles/grains/velocity/value", "sqrt(g d)"},
+      {"particles/grains/velocity/time", "sqrt(d/g)"},
+      {"particles/grains/angular_velocity/value", "sqrt(g/d)"},
+      {"particles/grains/angular_velocity/time", "sqrt(d/g)"},
+      {"particles/grains/diameter", "d"},
+      {"particles/bed/position", "d"},
+      {"particles/bed/diameter", "d"},
+      {"contacts/overlap", "d"},
+      {"contacts/normal_force", "m g"},
+      {"contacts/tangential_force", "m g"},
+      {"contacts/tangential_displacement", "d"},
+      {"observables/kinetic_energy/value", "m g d"},
+      {"observables/kinetic_energy/time", "sqrt(d/g)"},
+      {"observables/max_overlap/value", "d"},
+      {"observables/contacts/time", "sqrt(d/g)"},
+      {"observables/max_overlap/time", "sqrt(d/g)"},
+      {"observables/energy_residual/time", "sqrt(d/g)"},
+  };
+  const auto all = dem::test::dataset_bytes((dir / "a.h5").string());
+  for (const auto& [name, bytes] : all) {
+    const auto attrs = dem::test::attribute_bytes((dir / "a.h5").string(), "/" + name);
+    const auto it = want.find(name);
+    if (it == want.end()) {
+      EXPECT_EQ(attrs.count("unit"), 0u) << name << " is dimensionless or a count: no unit";
+      continue;
+    }
+    ASSERT_EQ(attrs.count("unit"), 1u) << name;
+    EXPECT_EQ(std::string(attrs.at("unit").begin(), attrs.at("unit").end()).c_str(), it->second) << name;
+  }
+  for (const auto& [name, unit] : want) EXPECT_TRUE(all.count(name)) << name;
+  const auto par = dem::test::attribute_bytes((dir / "a.h5").string(), "/parameters");
+  auto text = [&](const char* k) {
+    EXPECT_TRUE(par.count(k)) << k;
+    return par.count(k) ? std::string(par.at(k).begin(), par.at(k).end()).c_str() : std::string();
+  };
+  EXPECT_EQ(text("unit_force"), "m g");
+  EXPECT_EQ(text("unit_energy"), "m g d");
+  EXPECT_EQ(text("unit_velocity"), "sqrt(g d)");
+  EXPECT_EQ(text("unit_stiffness"), "m g/d");
+  EXPECT_NE(text("cxx_flags").find("-ffp-contract=off"), std::string::npos) << "the simulator's own flags";
+  EXPECT_EQ(text("git_diff_sha256").size() == 64, !text("git_dirty").empty())  // int64 1 or 0
+      << "a diff hash exactly when the tree was dirty";
+  EXPECT_EQ(text("from_sha256"), "");
+  fs::remove_all(dir);
+}
+
 TEST(SettleCli, FromContinuesARun) {
   const auto dir = temp_dir("from");
   write(dir / "s.toml", kSmall);
@@ -159,6 +218,14 @@ TEST(SettleCli, FromContinuesARun) {
   EXPECT_EQ(r.rc, 0) << r.err;
   const auto b = dem::test::dataset_bytes((dir / "b.h5").string());
   ASSERT_TRUE(b.count("particles/grains/position/step"));
+  // The starting state is identified by its bytes (the scene's SHA-256 does not cover it).
+  const auto par = dem::test::attribute_bytes((dir / "b.h5").string(), "/parameters");
+  ASSERT_TRUE(par.count("from_sha256"));
+  std::ifstream in(dir / "a.h5", std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  EXPECT_EQ(std::string(par.at("from_sha256").begin(), par.at("from_sha256").end()).c_str(),
+            dem::sha256_hex(bytes.str()));
   fs::remove_all(dir);
 }
 
@@ -224,7 +291,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"missing_scene", "", "--set packing.n=1 /nonexistent/scene.toml", "nonexistent"},
         BadCase{"from_missing", "", "--from /nonexistent/state.h5", "does not exist"},
         BadCase{"out_dir_missing", "", "-o /nonexistent/dir/out.h5", "does not exist"},
-        BadCase{"both_gamma_and_restitution", "[contact]\nrestitution = 0.5\ngamma_n = 10.0\n", "", "contact.gamma_n"}),
+        BadCase{"both_gamma_and_restitution", "[contact]\nrestitution = 0.5\ngamma_n = 10.0\n", "", "contact.gamma_n"},
+        // toml11 saturates a literal beyond 64 bits to INT64_MAX: refused, not taken as that value.
+        BadCase{"seed_overflow", "", "--set packing.seed=99999999999999999999", "64-bit integer range"},
+        BadCase{"n_overflow", "[packing]\nn = 99999999999999999999\n", "", "packing.n"},
+        BadCase{"unknown_key_lists_the_accepted", "", "--set packing.foo=1", "accepted in [packing]: n, cell"},
+        BadCase{"set_two_lines", "", "--set \"$(printf 'packing.phi_initial=0.1\\nn=50')\"", "one line"},
+        BadCase{"checkpoint_every_nan", "", "--checkpoint ck_nan.h5 --checkpoint-every nan", "--checkpoint-every"},
+        BadCase{"checkpoint_every_alone", "", "--checkpoint-every 5", "requires --checkpoint"},
+        BadCase{"checkpoint_dir_missing", "", "--checkpoint /nonexistent/dir/ck.h5", "does not exist"},
+        BadCase{"output_is_checkpoint", "", "-o same_file.h5 --checkpoint same_file.h5", "same file"},
+        BadCase{"output_is_a_directory", "", "-o .", "not a regular file"},
+        BadCase{"unknown_option", "", "--frobnicate", "settle: "}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
 // Bad --from states and I/O failures: one message, non-zero exit, no output file.
@@ -306,6 +384,46 @@ TEST_F(BadState, OverlapAboveFivePercentIsRefused) {
 TEST_F(BadState, GrainBelowTheBedIsRefused) {
   const auto p = edited("below.h5", [](std::vector<double>& v) { v[v.size() - 1] = -0.5; });
   expect_refused("--from " + p.string(), "below the bed");
+}
+
+// The state is the last frame of each element: velocities of other frames than the positions are refused.
+TEST_F(BadState, VelocityFramesOtherThanThePositionsAreRefused) {
+  const fs::path p = dir_ / "short.h5";
+  fs::copy_file(dir_ / "good.h5", p);
+  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(H5Ldelete(f, "/particles/grains/velocity/value", H5P_DEFAULT), 0);
+  const hsize_t dims[3] = {1, 200, 3};
+  hid_t sp = H5Screate_simple(3, dims, nullptr);
+  hid_t ds =
+      H5Dcreate2(f, "/particles/grains/velocity/value", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  std::vector<double> v(600, 0.0);
+  H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Dclose(ds);
+  H5Sclose(sp);
+  H5Fclose(f);
+  expect_refused("--from " + p.string(), "they must match");
+}
+
+TEST_F(BadState, ACellOtherThanTheScenesIsRefusedWithBothValues) {
+  expect_refused("--from " + (dir_ / "good.h5").string() + " --set packing.cell=[6,5]", "[5.000000, 5.000000] d");
+}
+
+// Never rename over something that is not a file of ours: as root, a rename would replace the device itself.
+TEST_F(BadState, ADeviceAsOutputIsRefused) {
+  if (!fs::is_character_file("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  const auto r = run_settle(scene() + " --max-steps 10 -o /dev/full", dir_);
+  EXPECT_EQ(r.rc, 4) << r.err;
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/full")) << "the device was replaced";
+}
+
+TEST_F(BadState, PrintSceneToAFullDeviceIsAnError) {
+  if (!fs::is_character_file("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  const std::string cmd =
+      dem::test::bin_dir() + "/settle " + scene() + " --print-scene > /dev/full 2> " + (dir_ / "err.txt").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 4);
 }
 
 TEST_F(BadState, UnwritableOutputDirectoryIsRefused) {

@@ -45,12 +45,14 @@ LoadedState read_state(const std::string& path);
 inline constexpr const char* kCheckpointSchema = "silbert-dem-checkpoint/1";
 struct Checkpoint {
   std::string scene_text, scene_sha256;
+  std::string writer_build;  // the build that wrote it (settle's build identity; empty in checkpoints before it)
   State state;
   Carry carry;
   RunRecord record;
 };
 void write_checkpoint(const std::string& path, const Simulation& sim, const RunRecord& record,
-                      const std::string& scene_text, const std::string& scene_sha256);
+                      const std::string& scene_text, const std::string& scene_sha256,
+                      const std::string& writer_build = "");
 Checkpoint read_checkpoint(const std::string& path);
 
 }  // namespace dem

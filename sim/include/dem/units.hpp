@@ -3,8 +3,8 @@
 //   mass    m      (sphere mass)               = 1
 //   accel.  g      (gravity, along -z)         = 1
 // hence time in sqrt(d/g), force in mg, energy in mgd, stiffness k_n in mg/d,
-// damping rates gamma_n, gamma_t in sqrt(g/d). Every output file repeats this as
-// attributes of /parameters.
+// damping rates gamma_n, gamma_t in sqrt(g/d). Every output file repeats this: the unit_* attributes of
+// /parameters, and a `unit` attribute (H5MD 1.1) on every dataset with a dimension.
 #pragma once
 
 namespace dem::units {
@@ -17,4 +17,10 @@ inline constexpr double inertia = mass * diameter * diameter / 10.0;
 inline constexpr const char* length_name = "d";
 inline constexpr const char* mass_name = "m";
 inline constexpr const char* time_name = "sqrt(d/g)";
+inline constexpr const char* velocity_name = "sqrt(g d)";
+inline constexpr const char* angular_velocity_name = "sqrt(g/d)";
+inline constexpr const char* force_name = "m g";
+inline constexpr const char* energy_name = "m g d";
+inline constexpr const char* stiffness_name = "m g/d";
+inline constexpr const char* damping_name = "sqrt(g/d)";
 }  // namespace dem::units
