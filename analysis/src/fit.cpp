@@ -77,9 +77,16 @@ void check_data(const FitData& d, std::size_t n_free, const FitOptions& opt, con
   }
 }
 
+void check_max_iter(const FitOptions& opt) {
+  if (opt.max_iter < 1 || opt.max_iter > 1000000)
+    throw InputError("--max-iter = " + std::to_string(opt.max_iter) +
+                     " is out of range; accepted: integer in [1, 1000000]");
+}
+
 FitResult run_fit(const std::string& model_name, const std::vector<std::string>& names, const ModelFn& model,
                   const FitData& d, std::vector<double> p0, const std::vector<bool>& fixed, const FitOptions& opt) {
   gsl_set_error_handler_off();  // GSL's default handler aborts the process; we report instead.
+  check_max_iter(opt);
   Problem P{&d, model, p0, {}};
   for (std::size_t k = 0; k < names.size(); ++k)
     if (!fixed[k]) P.free.push_back(k);
@@ -172,6 +179,7 @@ FitResult run_fit(const std::string& model_name, const std::vector<std::string>&
   R.chi2_dof = chi2 / R.dof;
   R.iterations = static_cast<int>(gsl_multifit_nlinear_niter(ws.get()));
   R.errors_scaled = opt.unit_weights || opt.scale_errors;
+  R.unit_weights = opt.unit_weights;
   const double scale = R.errors_scaled ? R.chi2_dof : 1.0;
   const std::size_t np = names.size();
   R.covariance.assign(np, std::vector<double>(np, 0.0));
@@ -235,10 +243,18 @@ double stiffness_at_exponent(const std::vector<double>& x, const std::vector<dou
   return linear2(u, y, w, c0, c1);
 }
 
+// The rdf window, echoed when it is refused.
+void check_window(double lo, double hi) {
+  if (std::isfinite(lo) && std::isfinite(hi) && lo > 0 && hi > lo) return;
+  std::ostringstream s;
+  s << "rdf: window LO = " << lo << ", HI = " << hi << " (--window LO HI): must be finite with 0 < LO < HI";
+  throw InputError(s.str());
+}
+
 }  // namespace
 
 FitResult fit_rdf(const FitData& all, double lo, double hi, const FitOptions& opt) {
-  if (!(lo > 0) || !(hi > lo)) throw InputError("rdf: the window must satisfy 0 < lo < hi");
+  check_window(lo, hi);
   FitData d;
   for (std::size_t i = 0; i < all.x.size(); ++i)
     if (all.x[i] >= lo && all.x[i] <= hi && all.y[i] > 0 && (opt.unit_weights || all.sigma[i] > 0)) {
@@ -263,7 +279,7 @@ FitResult fit_rdf(const FitData& all, double lo, double hi, const FitOptions& op
 }
 
 FitResult fit_rdf_poisson(const RdfBins& all, double lo, double hi, const FitOptions& opt) {
-  if (!(lo > 0) || !(hi > lo)) throw InputError("rdf: the window must satisfy 0 < lo < hi");
+  check_window(lo, hi);
   if (opt.unit_weights) throw InputError("rdf: --unit-weights does not apply to the Poisson fit (use --method gauss)");
   const std::size_t nb = all.x.size();
   if (all.count.size() != nb || all.pairs.size() != nb || all.norm.size() != nb)
@@ -334,6 +350,11 @@ FitResult fit_rdf_poisson(const RdfBins& all, double lo, double hi, const FitOpt
 }
 
 FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, const FitOptions& opt) {
+  if (fix_exponent && !(std::isfinite(*fix_exponent) && *fix_exponent > 0)) {
+    std::ostringstream e;
+    e << "stiffness: --fix-exponent = " << *fix_exponent << " is out of range; accepted: finite number > 0";
+    throw InputError(e.str());
+  }
   const std::size_t nfree = fix_exponent ? 2 : 3;
   check_data(d, nfree, opt, "stiffness");
   for (double k : d.x)
@@ -390,7 +411,11 @@ ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma, cons
   check_data(d, 3, opt, "stiffness");
   for (double k : d.x)
     if (!(k > 0)) throw InputError("stiffness: every k_n must be positive");
-  if (!(nsigma > 0)) throw InputError("stiffness: --nsigma must be positive");
+  if (!(std::isfinite(nsigma) && nsigma > 0)) {
+    std::ostringstream e;
+    e << "stiffness: --nsigma = " << nsigma << " is out of range; accepted: finite number > 0";
+    throw InputError(e.str());
+  }
   double lsum = 0;
   for (double k : d.x) lsum += std::log(k);
   const double kref = std::exp(lsum / static_cast<double>(d.x.size()));  // as in fit_stiffness: b = O(z − z_∞)
@@ -408,6 +433,7 @@ ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma, cons
   };
   ExponentProfile P;
   P.nsigma = nsigma;
+  P.unit_weights = opt.unit_weights;
   P.dof = static_cast<int>(d.x.size()) - 3;
   constexpr int kGrid = 400;
   std::size_t ibest = 0;
@@ -468,9 +494,11 @@ nlohmann::json profile_to_json(const ExponentProfile& p, const nlohmann::json& r
   out["interval"] = {{"nsigma", p.nsigma}, {"delta_chi2", p.nsigma * p.nsigma}, {"alpha_n_lo", p.lo},
                      {"alpha_n_hi", p.hi}, {"lo_at_grid_edge", p.lo_at_edge},   {"hi_at_grid_edge", p.hi_at_edge}};
   out["profile"] = {{"alpha_n", p.alpha}, {"chi2", p.chi2}};
-  out["method"] =
-      "chi2 profile: z_inf and a by weighted linear least squares (weights 1/sigma^2) at each alpha_n of "
-      "a log grid 0.01..4 (400 points)";
+  out["method"] = std::string("chi2 profile: z_inf and a by ") +
+                  (p.unit_weights ? "unweighted linear least squares (unit weights: error bars ignored)"
+                                  : "weighted linear least squares (weights 1/sigma^2)") +
+                  " at each alpha_n of a log grid 0.01..4 (400 points)";
+  out["unit_weights"] = p.unit_weights;
   out["range"] = range;
   out["inputs"] = inputs;
   out["git_commit"] = build_info::git_commit;
@@ -528,8 +556,12 @@ nlohmann::json fit_to_json(const FitResult& r, const nlohmann::json& range, cons
   out["dof"] = r.dof;
   out["iterations"] = r.iterations;
   out["errors_scaled_by_chi2_dof"] = r.errors_scaled;
-  out["method"] =
-      r.method.empty() ? "GSL gsl_multifit_nlinear, trust region Levenberg-Marquardt, weights 1/sigma^2" : r.method;
+  out["unit_weights"] = r.unit_weights;
+  out["method"] = !r.method.empty() ? r.method
+                  : r.unit_weights
+                      ? "GSL gsl_multifit_nlinear, trust region Levenberg-Marquardt, unit weights (error bars ignored; "
+                        "errors scaled by sqrt(chi2/dof))"
+                      : "GSL gsl_multifit_nlinear, trust region Levenberg-Marquardt, weights 1/sigma^2";
   if (std::isfinite(r.deviance)) out["poisson_deviance"] = r.deviance;
   out["range"] = range;
   out["inputs"] = inputs;

@@ -367,6 +367,44 @@ void check_same_point(const RunResult& a, const RunResult& b) {
 
 }  // namespace
 
+void validate_options(const MeasureOptions& opt) {
+  auto num = [](double v) {
+    std::ostringstream s;
+    if (std::abs(v) >= 1 && std::abs(v) < 1e15 && v == std::floor(v)) s << static_cast<long long>(v);
+    else s << v;
+    return s.str();
+  };
+  auto real = [&](const char* name, double v, double lo, double hi, bool lo_open, bool hi_open, const char* unit) {
+    if (std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi)) return;
+    throw InputError(std::string(name) + " = " + num(v) + " is out of range; accepted: finite number in " +
+                     (lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]") + unit);
+  };
+  auto integer = [&](const char* name, long long v, long long lo, long long hi) {
+    if (v >= lo && v <= hi) return;
+    throw InputError(std::string(name) + " = " + std::to_string(v) + " is out of range; accepted: integer in [" +
+                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  };
+  namespace L = limits;
+  real("--bottom-margin", opt.bottom_margin, 0, L::margin_max, false, false, " d");
+  real("--top-margin", opt.top_margin, 0, L::margin_max, false, false, " d");
+  real("--profile-bin", opt.profile_bin, L::profile_bin_min, L::profile_bin_max, false, false, " d");
+  integer("--blocks", opt.blocks, 1, L::blocks_max);
+  if (opt.rattler_min_contacts)
+    integer("--rattler-min-contacts", *opt.rattler_min_contacts, 0, L::rattler_min_contacts_max);
+  real("--gr-dr", opt.gr_dr, L::gr_dr_min, L::gr_dr_max, false, false, " d");
+  // gr_rmin and gr_log_max are not options; they are fixed at 0.9 and 1 by the definitions (README).
+  if (!(opt.gr_rmin >= 0) || !std::isfinite(opt.gr_rmin)) throw InputError("g(r): gr_rmin must be finite and >= 0");
+  real("--gr-rmax", opt.gr_rmax, opt.gr_rmin, L::gr_rmax_max, true, false, " d");
+  integer("--gr-log-per-decade", opt.gr_log_per_decade, 1, L::gr_log_per_decade_max);
+  if (!(opt.gr_log_max > 0 && opt.gr_log_max <= 1)) throw InputError("g(r): gr_log_max must be in (0, 1]");
+  real("--gr-log-min", opt.gr_log_min, L::gr_log_min_min, std::min(L::gr_log_min_max, opt.gr_log_max / 10), false,
+       false, "");
+  integer("--zeta-bins", opt.zeta_bins, 1, L::hist_bins_max);
+  integer("--ftfn-bins", opt.ftfn_bins, 1, L::hist_bins_max);
+  if (opt.ftfn_max) real("--ftfn-max", *opt.ftfn_max, 0, L::ftfn_max_max, true, false, "");
+  real("--series-min-plateau", opt.series_min_plateau, 0, 1, false, true, "");
+}
+
 BulkRegion find_bulk_region(const Packing& pk, const MeasureOptions& opt) {
   BulkRegion B;
   const std::size_t n = pk.n_grains();
@@ -406,7 +444,9 @@ BulkRegion find_bulk_region(const Packing& pk, const MeasureOptions& opt) {
   auto empty = [&](const std::string& why) {
     std::ostringstream s;
     s << pk.path << ": empty bulk region (" << why << "; bed top " << B.bed_top << " d, highest grain top " << top
-      << " d, --bottom-margin " << opt.bottom_margin << ", --top-margin " << opt.top_margin << ")";
+      << " d, --bottom-margin " << opt.bottom_margin << " d, --top-margin " << opt.top_margin << " d, --profile-bin "
+      << opt.profile_bin << " d; --bottom-margin + --top-margin must be well below the pile height above the bed top, "
+      << top - B.bed_top << " d)";
     throw InputError(s.str());
   };
   // First guess of the plateau from everything above the bottom margin, then refined once inside the bulk proper.
@@ -487,13 +527,7 @@ std::vector<bool> find_rattlers(std::size_t n, const std::vector<Contact>& conta
 
 nlohmann::json measure_files(const std::vector<std::string>& paths, const MeasureOptions& opt) {
   if (paths.empty()) throw InputError("no input files");
-  if (opt.blocks < 1) throw InputError("--blocks must be at least 1");
-  if (!(opt.profile_bin > 0)) throw InputError("--profile-bin must be positive");
-  if (!(opt.gr_dr > 0) || !(opt.gr_rmax > opt.gr_rmin) || !(opt.gr_rmin >= 0)) throw InputError("bad g(r) binning");
-  if (!(opt.gr_log_min > 0) || !(opt.gr_log_max > opt.gr_log_min) || opt.gr_log_max > 1.0 || opt.gr_log_per_decade < 1)
-    throw InputError("bad logarithmic g(r) binning");
-  if (opt.zeta_bins < 1 || opt.ftfn_bins < 1) throw InputError("histogram bin counts must be at least 1");
-  if (opt.ftfn_max && !(*opt.ftfn_max > 0)) throw InputError("--ftfn-max must be positive");
+  validate_options(opt);
 
   std::vector<RunResult> runs;
   for (const auto& p : paths) {
@@ -670,9 +704,7 @@ nlohmann::json measure_files(const std::vector<std::string>& paths, const Measur
 }
 
 nlohmann::json measure_series(const std::string& path, const MeasureOptions& opt) {
-  if (!(opt.profile_bin > 0)) throw InputError("--profile-bin must be positive");
-  if (!(opt.series_min_plateau >= 0 && opt.series_min_plateau < 1))
-    throw InputError("--series-min-plateau must be in [0, 1)");
+  validate_options(opt);
   std::vector<Frame> frames;
   Packing pk = read_packing(path, &frames);
   const std::size_t n = pk.n_grains();

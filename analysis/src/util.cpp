@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -37,24 +39,71 @@ std::string sha256_file(const std::string& path) {
   return out;
 }
 
+namespace {
+
+// Why a file could not be created at `path`, in words: the directory is missing, not a directory, not writable, or
+// the system's reason.
+std::string why_not_creatable(const std::string& path, int err) {
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::exists(dir, ec)) return "directory '" + dir.string() + "' does not exist";
+  if (!std::filesystem::is_directory(dir, ec)) return "'" + dir.string() + "' is not a directory";
+  if (::access(dir.c_str(), W_OK) != 0) return "directory '" + dir.string() + "' is not writable";
+  if (std::filesystem::is_directory(path, ec)) return "it is a directory";
+  return err != 0 ? std::strerror(err) : "unknown error";
+}
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& content) {
+  // The rename would replace whatever is at `path`: only an earlier file (a regular one) may be replaced, never a
+  // directory or a device (as root, `-o /dev/null` would otherwise turn the device into a file).
+  {
+    std::error_code ec;
+    const auto st = std::filesystem::symlink_status(path, ec);
+    if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+      throw OutputError("cannot write '" + path + "': it exists and is not a regular file (" +
+                        (std::filesystem::is_directory(st) ? "a directory" : "a device, link or pipe") +
+                        "); not replaced");
+  }
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError("cannot create '" + tmp + "'");
+    if (!out) throw OutputError("cannot write '" + path + "': " + why_not_creatable(path, errno));
+    errno = 0;
     out << content;
-    out.flush();
+    out.close();  // close errors (a full disk) count too
     if (!out) {
+      const int err = errno;
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
-      throw OutputError("write to '" + tmp + "' failed");
+      throw OutputError("cannot write '" + path + "': " + (err != 0 ? std::strerror(err) : "write failed"));
     }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw OutputError("cannot rename '" + tmp + "' to '" + path + "'");
+    std::error_code ec2;
+    const bool dir = std::filesystem::is_directory(path, ec2);
+    std::filesystem::remove(tmp, ec2);
+    throw OutputError("cannot write '" + path + "': " + (dir ? std::string("it is a directory") : ec.message()));
+  }
+}
+
+void write_output(const std::string& path, const std::string& content) {
+  if (!path.empty()) {
+    write_file_atomic(path, content);
+    return;
+  }
+  errno = 0;
+  const bool ok = std::fwrite(content.data(), 1, content.size(), stdout) == content.size();
+  const bool flushed = std::fflush(stdout) == 0;
+  if (!ok || !flushed || std::ferror(stdout)) {
+    const int err = errno;
+    throw OutputError(std::string("cannot write to standard output: ") +
+                      (err != 0 ? std::strerror(err) : "write failed"));
   }
 }
 

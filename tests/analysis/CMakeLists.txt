@@ -5,7 +5,7 @@ add_library(silbert_analysis_testutil STATIC synthetic.cpp)
 target_link_libraries(silbert_analysis_testutil PUBLIC Silbert::analysis)
 target_include_directories(silbert_analysis_testutil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_executable(analysis_unit_tests test_geometry.cpp test_fit.cpp)
+add_executable(analysis_unit_tests test_geometry.cpp test_fit.cpp test_options.cpp)
 target_link_libraries(analysis_unit_tests PRIVATE silbert_analysis_testutil GTest::gtest_main)
 gtest_discover_tests(analysis_unit_tests TEST_PREFIX "analysis." PROPERTIES LABELS unit)
 

@@ -304,3 +304,262 @@ TEST(CliFit, PhiInitialAndRdfThroughTheProgram) {
   r = run(SILBERT_FIT_EXE, "rdf '" + mp + "' --unit-weights -o '" + out + "'");
   EXPECT_EQ(r.rc, 2) << r.err;
 }
+
+// ---- Option validation (audit of bad input): every refused option gives one line "<program>: ..." naming the option
+// and its accepted range, exit 2, and no output file (nor a temporary one).
+
+namespace {
+
+// Runs `exe args -o OUT` and checks the refusal: exit code, one line with the program's prefix, each of `words`, and
+// nothing left at OUT.
+void expect_refused(const std::string& exe, const std::string& prog, const std::string& args, int rc,
+                    const std::vector<std::string>& words) {
+  const auto out = synth::temp_path("refused") + ".json";
+  const auto r = run(exe, args + " -o '" + out + "'");
+  EXPECT_EQ(r.rc, rc) << args << ": " << r.err;
+  EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;
+  EXPECT_EQ(r.err.rfind(prog + ": ", 0), 0u) << args << ": " << r.err;
+  for (const auto& w : words) EXPECT_NE(r.err.find(w), std::string::npos) << args << ": '" << w << "' in " << r.err;
+  EXPECT_FALSE(leftovers(out)) << args;
+}
+
+const std::string& fcc_file() {
+  static const std::string p = [] {
+    const auto f = synth::temp_path("opt_fcc") + ".h5";
+    synth::write(f, small_fcc(0.5));
+    return f;
+  }();
+  return p;
+}
+
+void expect_measure_refused(const std::string& opts, const std::vector<std::string>& words, int rc = 2) {
+  expect_refused(SILBERT_MEASURE_EXE, "measure", quoted(fcc_file()) + opts, rc, words);
+}
+
+// A measure-like JSON with a gr_log table (planted power law, 70 bins), `ng` entries of g and `ne` of g_err.
+std::string rdf_measure(std::size_t ng = 70, std::size_t ne = 70) {
+  json x = json::array(), g = json::array(), e = json::array(), cnt = json::array(), prs = json::array(),
+       nrm = json::array();
+  for (int k = 0; k < 70; ++k) {
+    const double xv = 1e-7 * std::pow(10.0, (k + 0.5) / 10.0), gv = 0.3 * std::pow(xv, -0.52), norm = 4000.0 * xv;
+    const double n = std::round(gv * norm / 1.5);
+    x.push_back(xv);
+    if (g.size() < ng) g.push_back(1.5 * n / norm);
+    if (e.size() < ne) e.push_back(n > 0 ? 1.5 * std::sqrt(n) / norm : 1 / norm);
+    prs.push_back(n);
+    cnt.push_back(1.5 * n);
+    nrm.push_back(norm);
+  }
+  json m;
+  m["schema"] = "silbert-measure/1";
+  m["gr_log"] = {{"x", x}, {"g", g}, {"g_err", e}, {"count", cnt}, {"pairs", prs}, {"norm", nrm}};
+  const auto p = synth::temp_path("m_rdf_opt") + ".json";
+  std::ofstream(p) << m.dump();
+  return p;
+}
+
+// Stiffness inputs: planted Eq. 7, exact.
+std::string stiffness_files() {
+  std::string args;
+  for (int k = 0; k <= 6; ++k) {
+    const double kn = 2e5 * std::pow(10.0, k / 2.0);
+    args += quoted(fake_measure(kn, 0.13, 6.01 + 60 * std::pow(kn, -0.5) + 0.001 * ((k % 3) - 1), 0.002, 0.64, 0.001));
+  }
+  return args;
+}
+
+// Runs `exe args` with standard output to `target` (a path), returning exit code and stderr.
+Run run_stdout_to(const std::string& exe, const std::string& args, const std::string& target) {
+  const auto errf = synth::temp_path("stderr") + ".txt";
+  const std::string cmd = "'" + exe + "' " + args + " >'" + target + "' 2>'" + errf + "'";
+  const int st = std::system(cmd.c_str());
+  std::ifstream in(errf);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str()};
+}
+
+}  // namespace
+
+TEST(CliMeasureOptions, FtfnMaxOutOfRangeIsRefusedNotReplacedByTheDefault) {  // audit M1
+  for (const char* v : {"-1", "0", "nan", "inf"})
+    expect_measure_refused(std::string("--ftfn-max ") + v, {"--ftfn-max", v, "(0, 1000000]"});
+}
+
+TEST(CliMeasureOptions, RattlerThresholdHasARange) {  // audit M2
+  for (const char* v : {"-1", "13", "1000", "2.5"})
+    expect_measure_refused(std::string("--rattler-min-contacts ") + v, {"--rattler-min-contacts", v, "[0, 12]"});
+}
+
+TEST(CliMeasureOptions, GrBinningNamesTheOptionValueAndRange) {  // audit M3, M4
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {"--gr-dr 1e-12", {"--gr-dr", "1e-12", "[0.0001, 1] d"}},
+      {"--gr-dr -0.02", {"--gr-dr", "-0.02", "[0.0001, 1] d"}},
+      {"--gr-dr nan", {"--gr-dr", "nan", "[0.0001, 1] d"}},
+      {"--gr-rmax 0.5", {"--gr-rmax", "0.5", "(0.9, 50] d"}},
+      {"--gr-rmax nan", {"--gr-rmax", "nan", "(0.9, 50] d"}},
+      {"--gr-log-min 0", {"--gr-log-min", "'0'", "[1e-12, 0.1]"}},
+      {"--gr-log-min 2", {"--gr-log-min", "'2'", "[1e-12, 0.1]"}},
+      {"--gr-log-min nan", {"--gr-log-min", "nan", "[1e-12, 0.1]"}},
+      {"--gr-log-per-decade 0", {"--gr-log-per-decade", "'0'", "[1, 1000]"}},
+      {"--gr-log-per-decade -3", {"--gr-log-per-decade", "-3", "[1, 1000]"}},
+      {"--gr-log-per-decade 1000000000", {"--gr-log-per-decade", "1000000000", "[1, 1000]"}}};
+  for (const auto& [opts, words] : cases) expect_measure_refused(opts, words);
+}
+
+TEST(CliMeasureOptions, SizesHaveUpperBounds) {  // audit M5, M6: no bad_alloc, no endless run
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {"--zeta-bins 2000000000", {"--zeta-bins", "2000000000", "[1, 100000]"}},
+      {"--ftfn-bins 2000000000", {"--ftfn-bins", "2000000000", "[1, 100000]"}},
+      {"--gr-rmax 1e6", {"--gr-rmax", "1e6", "(0.9, 50] d"}},
+      {"--gr-rmax 1e3", {"--gr-rmax", "1e3", "(0.9, 50] d"}},
+      {"--blocks 100000", {"--blocks", "100000", "[1, 1000]"}}};
+  for (const auto& [opts, words] : cases) expect_measure_refused(opts, words);
+}
+
+TEST(CliMeasureOptions, MarginsAndProfileBinHaveRanges) {  // audit M7, M8, M10
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {"--profile-bin 1e-300", {"--profile-bin", "1e-300", "[0.001, 10] d"}},
+      {"--profile-bin inf", {"--profile-bin", "inf", "[0.001, 10] d"}},
+      {"--bottom-margin nan", {"--bottom-margin", "nan", "[0, 1000] d"}},
+      {"--bottom-margin inf", {"--bottom-margin", "inf", "[0, 1000] d"}},
+      {"--bottom-margin 1e300", {"--bottom-margin", "1e300", "[0, 1000] d"}},
+      {"--bottom-margin -1", {"--bottom-margin", "-1", "[0, 1000] d"}},
+      {"--top-margin -1", {"--top-margin", "-1", "[0, 1000] d"}},
+      {"--top-margin nan", {"--top-margin", "nan", "[0, 1000] d"}},
+      {"--series --bottom-margin nan", {"--bottom-margin", "nan", "[0, 1000] d"}}};
+  for (const auto& [opts, words] : cases) expect_measure_refused(opts, words);
+  // Margins in range that leave no bulk: the message names every option that shapes the region.
+  expect_measure_refused("--bottom-margin 20",
+                         {"empty bulk region", "--bottom-margin 20 d", "--top-margin 3 d", "--profile-bin 0.5 d"});
+}
+
+TEST(CliMeasureOptions, SeriesMinPlateauIsCheckedWithoutSeriesToo) {  // audit M9
+  for (const char* v : {"-1", "nan", "2", "1"}) {
+    expect_measure_refused(std::string("--series-min-plateau ") + v, {"--series-min-plateau", v, "[0, 1)"});
+    expect_measure_refused(std::string("--series --series-min-plateau ") + v, {"--series-min-plateau", v, "[0, 1)"});
+  }
+}
+
+TEST(CliMeasureOptions, MissingOutputDirectoryIsNamed) {  // audit M11
+  const auto dir = synth::temp_path("no_such_dir");
+  const auto out = dir + "/out.json";
+  const auto r = run(SILBERT_MEASURE_EXE, quoted(fcc_file()) + "-o '" + out + "'");
+  EXPECT_EQ(r.rc, 4) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("measure: cannot write '" + out + "'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("directory '" + dir + "' does not exist"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(".tmp."), std::string::npos) << "names the temporary: " << r.err;
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+// The output is renamed into place: a path that holds a directory or a device is refused, never replaced (as root a
+// rename would turn /dev/full into a file).
+TEST(CliMeasureOptions, ADeviceOrDirectoryAsOutputIsRefused) {
+  if (!fs::is_character_file("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const auto dir = synth::temp_path("out_is_dir");
+  fs::create_directories(dir);
+  for (const std::string& out : {std::string("/dev/full"), dir}) {
+    const auto r = run(SILBERT_MEASURE_EXE, quoted(fcc_file()) + "-o '" + out + "'");
+    EXPECT_EQ(r.rc, 4) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("is not a regular file"), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(fs::is_character_file("/dev/full")) << "the device was replaced";
+  EXPECT_TRUE(fs::is_directory(dir));
+  fs::remove_all(dir);
+}
+
+TEST(CliMeasureOptions, FullStandardOutputIsAnOutputError) {  // audit M12
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const auto r = run_stdout_to(SILBERT_MEASURE_EXE, quoted(fcc_file()), "/dev/full");
+  EXPECT_EQ(r.rc, 4) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("measure: cannot write to standard output"), std::string::npos) << r.err;
+}
+
+TEST(CliFitOptions, MaxIterOutOfRangeIsBadInput) {  // audit F1
+  const auto m = rdf_measure();
+  for (const char* v : {"-5", "0", "1.5"})
+    expect_refused(SILBERT_FIT_EXE, "fit", "rdf " + quoted(m) + "--max-iter " + v, 2,
+                   {"--max-iter", v, "[1, 1000000]"});
+}
+
+TEST(CliFitOptions, WindowMustBeFiniteAndOrdered) {  // audit F2, F7
+  const auto m = rdf_measure();
+  for (const char* w : {"1e-4 inf", "0 1e-2", "nan 1e-2", "1e-4 2"})
+    expect_refused(SILBERT_FIT_EXE, "fit", "rdf " + quoted(m) + "--window " + w, 2, {"--window", "(0, 1]"});
+  expect_refused(SILBERT_FIT_EXE, "fit", "rdf " + quoted(m) + "--window 1e-2 1e-4", 2,
+                 {"--window 0.01 0.0001", "0 < LO < HI <= 1"});
+  expect_refused(SILBERT_FIT_EXE, "fit", "rdf " + quoted(m) + "--method gauss --window 1e-4 1e-4", 2,
+                 {"--window 0.0001 0.0001", "0 < LO < HI <= 1"});
+}
+
+TEST(CliFitOptions, FixExponentHasARange) {  // audit F3
+  const auto files = stiffness_files();
+  for (const char* v : {"nan", "-1", "inf", "0", "5"})
+    expect_refused(SILBERT_FIT_EXE, "fit", "stiffness " + files + "--fix-exponent " + v, 2,
+                   {"--fix-exponent", v, "[0.01, 4]"});
+}
+
+TEST(CliFitOptions, NsigmaHasARangeAndNeedsTheProfile) {  // audit F4
+  const auto files = stiffness_files();
+  for (const char* v : {"inf", "nan", "0", "-1"})
+    expect_refused(SILBERT_FIT_EXE, "fit", "stiffness " + files + "--profile-exponent --nsigma " + v, 2,
+                   {"--nsigma", v, "(0, 10]"});
+  expect_refused(SILBERT_FIT_EXE, "fit", "stiffness " + files + "--nsigma 2", 2, {"--nsigma", "--profile-exponent"});
+}
+
+TEST(CliFitOptions, GrLogArraysOfDifferentLengthAreBadInput) {  // audit F5
+  const auto g40 = rdf_measure(40, 70), e40 = rdf_measure(70, 40);
+  for (const char* method : {"gauss", "poisson"}) {
+    expect_refused(SILBERT_FIT_EXE, "fit", "rdf " + quoted(g40) + "--method " + method, 2,
+                   {g40, "gr_log.g has 40 entries", "gr_log.x has 70"});
+    expect_refused(SILBERT_FIT_EXE, "fit", "rdf " + quoted(e40) + "--method " + method, 2,
+                   {e40, "gr_log.g_err has 40 entries", "gr_log.x has 70"});
+  }
+}
+
+TEST(CliFitOptions, UnknownSubcommandIsNamed) {  // audit F6
+  const auto m = rdf_measure();
+  expect_refused(SILBERT_FIT_EXE, "fit", "frob " + quoted(m), 2, {"'frob'", "rdf, stiffness, phi-initial"});
+  const auto r = run(SILBERT_FIT_EXE, "");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("fit: a subcommand is required; accepted: rdf, stiffness, phi-initial"), std::string::npos)
+      << r.err;
+}
+
+TEST(CliFitOptions, FullStandardOutputIsAnOutputError) {  // audit F8
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const auto r = run_stdout_to(SILBERT_FIT_EXE, "rdf " + quoted(rdf_measure()), "/dev/full");
+  EXPECT_EQ(r.rc, 4) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("fit: cannot write to standard output"), std::string::npos) << r.err;
+}
+
+TEST(CliFitOptions, UnitWeightsAreRecordedInTheOutput) {
+  const auto m = rdf_measure();
+  const auto out = synth::temp_path("fit_unit") + ".json";
+  auto r = run(SILBERT_FIT_EXE, "rdf " + quoted(m) + "--method gauss --unit-weights -o '" + out + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  json j = load(out);
+  EXPECT_EQ(j["unit_weights"], true);
+  EXPECT_TRUE(j["errors_scaled_by_chi2_dof"].get<bool>());
+  EXPECT_NE(j["method"].get<std::string>().find("unit weights"), std::string::npos) << j["method"];
+  EXPECT_EQ(j["method"].get<std::string>().find("1/sigma^2"), std::string::npos) << j["method"];
+  r = run(SILBERT_FIT_EXE, "rdf " + quoted(m) + "--method gauss -o '" + out + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  j = load(out);
+  EXPECT_EQ(j["unit_weights"], false);
+  EXPECT_NE(j["method"].get<std::string>().find("1/sigma^2"), std::string::npos) << j["method"];
+  // The exponent profile's interval needs the error bars: the combination is refused.
+  fs::remove(out);
+  r = run(SILBERT_FIT_EXE, "stiffness " + stiffness_files() + "--profile-exponent --unit-weights -o '" + out + "'");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("--unit-weights does not apply to --profile-exponent"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = run(SILBERT_FIT_EXE, "stiffness " + stiffness_files() + "--profile-exponent -o '" + out + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(load(out)["unit_weights"], false);
+}

@@ -35,8 +35,9 @@ struct FitResult {
   int dof = 0;
   int iterations = 0;
   bool errors_scaled = false;
-  std::string method;     // empty: weighted least squares with the given σ
-  double deviance = NAN;  // Poisson deviance at the optimum (rdf Poisson fit only)
+  bool unit_weights = false;  // fitted with σ = 1 (FitOptions::unit_weights)
+  std::string method;         // empty: weighted least squares with the given σ
+  double deviance = NAN;      // Poisson deviance at the optimum (rdf Poisson fit only)
 };
 
 // Eq. 6 on the points with lo ≤ x ≤ hi (and g > 0, σ > 0): least squares with the data's own error bars σ = g/√n
@@ -58,6 +59,7 @@ struct ExponentProfile {
   double best_alpha = NAN, chi2_min = NAN, z_inf = NAN, a = NAN;
   double nsigma = 2, lo = NAN, hi = NAN;
   bool lo_at_edge = false, hi_at_edge = false;
+  bool unit_weights = false;  // χ² with σ = 1 (FitOptions::unit_weights)
   int dof = 0;
 };
 ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma = 2, const FitOptions& opt = {});

@@ -30,6 +30,28 @@ struct MeasureOptions {
   double series_min_plateau = 0.4;
 };
 
+// Accepted ranges of the options (d = mean grain diameter). validate_options checks them on every measure_* call
+// and `measure` checks them while parsing (so that --help shows them). Generous but finite: each upper bound keeps
+// memory and run time bounded.
+namespace limits {
+inline constexpr double margin_max = 1000;                             // d; 0 ≤ margin
+inline constexpr double profile_bin_min = 1e-3, profile_bin_max = 10;  // d
+inline constexpr int blocks_max = 1000;
+inline constexpr int rattler_min_contacts_max = 12;       // kissing number of equal spheres; 0 = no rattlers
+inline constexpr double gr_dr_min = 1e-4, gr_dr_max = 1;  // d: at most (50 - 0.9) / 1e-4 ≈ 5e5 linear bins
+// d: far beyond the pile height of any paper run; memory and time of the neighbour search grow as gr_rmax².
+inline constexpr double gr_rmax_max = 50;
+inline constexpr int gr_log_per_decade_max = 1000;
+inline constexpr double gr_log_min_min = 1e-12;  // below this r/σ − 1 is lost to double rounding
+inline constexpr double gr_log_min_max = 0.1;    // at least one decade below gr_log_max = 1
+inline constexpr int hist_bins_max = 100000;     // --zeta-bins, --ftfn-bins
+inline constexpr double ftfn_max_max = 1e6;      // settle's largest μ (F_t/F_n ≤ μ)
+}  // namespace limits
+
+// Throws InputError naming the first option outside its range (as the command-line option, e.g. "--gr-dr"), its
+// value and the accepted range.
+void validate_options(const MeasureOptions& opt);
+
 struct BulkRegion {
   double bed_top = 0;  // highest bed-sphere top (lowest grain bottom when there is no bed)
   double surface = 0;  // free surface: where φ(height) falls below half its plateau, scanning down from the top

@@ -32,6 +32,12 @@ class OutputError : public std::runtime_error {
 std::string sha256_file(const std::string& path);
 
 // Writes `content` to `path.tmp.<pid>` and renames it onto `path`; on failure nothing is left at `path`.
+// Errors name `path` (not the temporary) and the reason (missing or unwritable directory, a directory at `path`, a
+// full disk).
 void write_file_atomic(const std::string& path, const std::string& content);
+
+// write_file_atomic to `path`, or to standard output when `path` is empty; a failed or short write to standard output
+// (e.g. a full disk, /dev/full) is an OutputError too.
+void write_output(const std::string& path, const std::string& content);
 
 }  // namespace silbert::analysis
