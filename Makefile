@@ -22,8 +22,9 @@ test: build
 test-unit: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L unit
 
+# Every tier but the Slurm test (label `cluster`: it installs and starts Slurm daemons; `ctest -L cluster`).
 test-all: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 7200
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE cluster --timeout 7200
 
 # C++ sources in the style of .clang-format (clang-format 14, Debian's clang-format package).
 CXX_SOURCES = $$(git ls-files '*.cpp' '*.hpp' '*.inc')
