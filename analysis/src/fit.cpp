@@ -502,6 +502,7 @@ nlohmann::json profile_to_json(const ExponentProfile& p, const nlohmann::json& r
   out["range"] = range;
   out["inputs"] = inputs;
   out["git_commit"] = build_info::git_commit;
+  out["build"] = build_json();
   return out;
 }
 
@@ -566,6 +567,7 @@ nlohmann::json fit_to_json(const FitResult& r, const nlohmann::json& range, cons
   out["range"] = range;
   out["inputs"] = inputs;
   out["git_commit"] = build_info::git_commit;
+  out["build"] = build_json();
   return out;
 }
 

@@ -68,7 +68,7 @@ struct Histogram {
 
 // Everything one run contributes; pooled runs add these up.
 struct RunResult {
-  std::string path, sha256;
+  std::string path, sha256, scene_sha256;
   SceneParams params;
   BulkRegion bulk;
   double contact_sum = 0;
@@ -143,6 +143,7 @@ RunResult measure_one(const Packing& pk, const MeasureOptions& opt) {
   RunResult R;
   R.path = pk.path;
   R.sha256 = pk.sha256;
+  R.scene_sha256 = pk.scene_sha256;
   R.params = pk.params;
   R.bulk = find_bulk_region(pk, opt);
   const std::size_t n = pk.n_grains();
@@ -539,9 +540,13 @@ nlohmann::json measure_files(const std::vector<std::string>& paths, const Measur
   json out;
   out["schema"] = "silbert-measure/1";
   out["git_commit"] = build_info::git_commit;
+  out["build"] = build_json();
   out["n_runs"] = runs.size();
   out["inputs"] = json::array();
-  for (const auto& r : runs) out["inputs"].push_back({{"file", r.path}, {"sha256", r.sha256}});
+  // The file's bytes include wall-clock attributes; the scene's SHA-256 and the seed identify the run itself.
+  for (const auto& r : runs)
+    out["inputs"].push_back(
+        {{"file", r.path}, {"sha256", r.sha256}, {"scene_sha256", r.scene_sha256}, {"seed", r.params.seed}});
   std::vector<std::int64_t> seeds;
   for (const auto& r : runs) seeds.push_back(r.params.seed);
   out["params"] = params_json(P, seeds);
@@ -712,7 +717,9 @@ nlohmann::json measure_series(const std::string& path, const MeasureOptions& opt
   json out;
   out["schema"] = "silbert-measure-series/1";
   out["git_commit"] = build_info::git_commit;
-  out["input"] = {{"file", pk.path}, {"sha256", pk.sha256}};
+  out["build"] = build_json();
+  out["input"] = {
+      {"file", pk.path}, {"sha256", pk.sha256}, {"scene_sha256", pk.scene_sha256}, {"seed", pk.params.seed}};
   out["params"] = params_json(pk.params, {pk.params.seed});
   out["contacts_source"] = "positions";
   out["bulk_definition"] = kBulkDefinition;

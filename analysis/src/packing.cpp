@@ -226,6 +226,7 @@ Packing read_packing(const std::string& path, std::vector<Frame>* frames) {
   if (schema != "silbert-dem/1") r.fail("schema is '" + schema + "', expected 'silbert-dem/1'");
 
   pk.scene_text = r.string_attr("/parameters", "scene");
+  if (r.has_attr("/parameters", "scene_sha256")) pk.scene_sha256 = r.string_attr("/parameters", "scene_sha256");
   pk.params = parse_scene(pk.scene_text, path);
   if (auto g = r.scalar_attr<double>("/parameters", "gamma_n", H5T_NATIVE_DOUBLE)) pk.params.gamma_n = *g;
   if (auto s = r.scalar_attr<long long>("/parameters", "seed", H5T_NATIVE_LLONG)) pk.params.seed = *s;

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <memory>
 
+#include "build_info.hpp"
+
 namespace silbert::analysis {
 
 std::string sha256_file(const std::string& path) {
@@ -105,6 +107,17 @@ void write_output(const std::string& path, const std::string& content) {
     throw OutputError(std::string("cannot write to standard output: ") +
                       (err != 0 ? std::strerror(err) : "write failed"));
   }
+}
+
+nlohmann::json build_json() {
+  return {{"git_commit", build_info::git_commit},
+          {"git_dirty", build_info::git_dirty},
+          {"git_diff_sha256", build_info::git_diff_sha256},
+          {"compiler", build_info::compiler},
+          {"cxx_flags", build_info::cxx_flags},
+          {"build_type", build_info::build_type},
+          {"hdf5_version", build_info::hdf5_version},
+          {"gsl_version", build_info::gsl_version}};
 }
 
 }  // namespace silbert::analysis

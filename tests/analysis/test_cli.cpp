@@ -126,6 +126,13 @@ TEST(CliMeasure, WritesJsonWithTheDocumentedKeys) {
   EXPECT_DOUBLE_EQ(j["params"]["restitution"].get<double>(), 0.88);
   EXPECT_DOUBLE_EQ(j["params"]["gamma_n"].get<double>(), 50.0);
   EXPECT_EQ(j["inputs"][0]["sha256"], silbert::analysis::sha256_file(in));
+  // The run's identity beside the file's bytes (which hold wall-clock attributes), and the build of `measure`.
+  EXPECT_EQ(j["inputs"][0]["scene_sha256"], "0000");
+  EXPECT_TRUE(j["inputs"][0].contains("seed"));
+  for (const char* k : {"git_commit", "git_dirty", "git_diff_sha256", "compiler", "cxx_flags", "build_type",
+                        "hdf5_version", "gsl_version"})
+    EXPECT_TRUE(j["build"].contains(k)) << k;
+  EXPECT_EQ(j["build"]["git_commit"], j["git_commit"]);
 }
 
 TEST(CliMeasure, BadInputsGiveOneLineExitTwoAndNoOutput) {
@@ -545,6 +552,7 @@ TEST(CliFitOptions, UnitWeightsAreRecordedInTheOutput) {
   ASSERT_EQ(r.rc, 0) << r.err;
   json j = load(out);
   EXPECT_EQ(j["unit_weights"], true);
+  EXPECT_TRUE(j["build"].contains("git_diff_sha256")) << "fit records its build";
   EXPECT_TRUE(j["errors_scaled_by_chi2_dof"].get<bool>());
   EXPECT_NE(j["method"].get<std::string>().find("unit weights"), std::string::npos) << j["method"];
   EXPECT_EQ(j["method"].get<std::string>().find("1/sigma^2"), std::string::npos) << j["method"];

@@ -174,8 +174,8 @@ TEST(CliMeasureSeries, WritesTheSeriesAndRefusesBadUse) {
   json j;
   std::ifstream(out) >> j;
   for (const char* k :
-       {"schema", "git_commit", "input", "params", "contacts_source", "bulk_definition", "bottom_margin", "top_margin",
-        "profile_bin", "min_plateau_phi", "n_frames", "n_measurable", "frames"})
+       {"schema", "git_commit", "build", "input", "params", "contacts_source", "bulk_definition", "bottom_margin",
+        "top_margin", "profile_bin", "min_plateau_phi", "n_frames", "n_measurable", "frames"})
     EXPECT_TRUE(j.contains(k)) << k;
   for (const char* k : {"frame", "step", "time", "measurable", "reason", "z", "phi", "n_bulk", "bulk_zmin", "bulk_zmax",
                         "surface", "plateau_phi"})

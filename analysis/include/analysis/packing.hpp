@@ -40,6 +40,7 @@ struct Packing {
   std::string path;
   std::string sha256;
   std::string scene_text;
+  std::string scene_sha256;  // the run's identity (/parameters scene_sha256; empty if the file has none)
   SceneParams params;
   double lx = 0, ly = 0;  // periodic cell
   std::vector<Vec3> grains;

@@ -1,6 +1,7 @@
 #pragma once
 // Small shared pieces of the analysis programs: error types with their exit codes, SHA-256 of files,
 // and atomic output (write to a temporary name, then rename) so that a failed run leaves no output file.
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -39,5 +40,9 @@ void write_file_atomic(const std::string& path, const std::string& content);
 // write_file_atomic to `path`, or to standard output when `path` is empty; a failed or short write to standard output
 // (e.g. a full disk, /dev/full) is an OutputError too.
 void write_output(const std::string& path, const std::string& content);
+
+// The build of this program as a JSON object (git commit, dirty flag and diff SHA-256, compiler, flags, build type,
+// HDF5 and GSL versions): written as `build` into every measure and fit output.
+nlohmann::json build_json();
 
 }  // namespace silbert::analysis
