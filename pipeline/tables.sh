@@ -69,7 +69,9 @@ cpu_of() {  # cpu_of SHA,SHA,... -> sum of wall_seconds * threads
 
 scene_val() { sed -n "s/^$2 *= *\([^#]*\).*/\1/p" "$RUNS/$1/scene.toml" | head -n1 | tr -d ' "'; }
 
-echo "# series x seed sha wall_s threads steps stop_reason" >"$DATA/runs.dat"
+here=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+git diff --quiet HEAD -- 2>/dev/null || here="$here (uncommitted changes)"
+echo "# series x seed sha wall_s threads steps stop_reason   (profile $PROFILE; tables at checkout $here)" >"$DATA/runs.dat"
 
 # ---- per series tables ------------------------------------------------------------------------------------
 series_list=$(cut -f1 "$PLAN/points.tsv" | awk '!s[$0]++')
@@ -201,10 +203,15 @@ for fig in 2 3 4 5 6 7 8 9 convergence; do
   seeds=$(echo "$sel" | while IFS=$'\t' read -r _ _ _ _ sh _; do echo "${sh//[^,]/}" | awk '{print length($0)+1}'; done | sort -u | paste -sd'/')
   seedlist=$(for s in $shas; do scene_val "$s" seed; done | sort -un | paste -sd' ')
   npts=$(echo "$sel" | grep -c .)
+  # Provenance: the settle builds of the runs (their run.json), the analysis of the points (measure.json), this checkout.
+  builds=$(for s in $shas; do j=$(runjson "$s"); [ -s "$j" ] && jq -r '.git_commit[0:12] + (if .git_dirty == 1 then " (dirty)" else "" end)' "$j"; done |
+    sort | uniq -c | awk '{c=$1; $1=""; printf "%s%s (%d runs)", (NR>1?", ":""), substr($0,2), c}')
+  analysis=$(echo "$sel" | cut -f3 | sort -u | while read -r k; do f=$RUNS/points/$k/measure.json; [ -s "$f" ] && jq -r '.git_commit[0:12]' "$f"; done | sort -u | paste -sd' ')
   cat >"$OUT/fig$fig.caption.txt" <<EOF
 Fig. ${fig}: ${TITLE[$fig]}
 Profile: $PROFILE. $sizes. Points: $npts, seeds per point: $seeds (seeds $seedlist). Runs: $nruns.
 CPU time: $(printf '%.0f' "$cpu") s (sum over the runs of settle's wall_seconds x threads).
+Made by: settle ${builds:-?}; measure ${analysis:-?}; tables at checkout $here. Every run is listed in data/runs.dat.
 Paper values from paper_targets/targets.json in black open symbols / dashed lines; this work in colour with 1-sigma error bars.
 EOF
   [ "$fig" = convergence ] && mv -f "$OUT/figconvergence.caption.txt" "$OUT/convergence.caption.txt"
