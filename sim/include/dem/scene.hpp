@@ -19,7 +19,7 @@ struct InputError : std::runtime_error {
 
 struct Scene {
   // [packing]
-  std::int64_t n = 2000;
+  std::int64_t n = 20000;  // the paper's N, in its 20 d x 20 d cell (a pile ~50 d high)
   double cell_x = 20, cell_y = 20;
   double phi_initial = 0.13;
   std::int64_t seed = 1;
