@@ -104,7 +104,7 @@ if [ $REPORT = 1 ]; then
     echo "against \`paper_targets/targets.json\` (Silbert et al., PRE 65, 031304 (2002))."
     # Provenance: the checkout that graded (its targets file and the analysis it ran) and the builds that made the runs.
     here=$(git -C "$ROOT" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-    git -C "$ROOT" diff --quiet HEAD -- 2>/dev/null || here="$here (uncommitted changes)"
+    git -C "$ROOT" diff --quiet HEAD -- . ':!paper_targets/REPORT*.md' 2>/dev/null || here="$here (uncommitted changes)"
     builds=$(jq -r '[.points[].runs[] | select(.done) | .sha] | unique | .[]' "$BUNDLE" | while read -r sha; do
       [ -f "$RUNS/$sha/run.json" ] && jq -r '.git_commit[0:12] + (if .git_dirty == 1 then " (dirty)" else "" end)' "$RUNS/$sha/run.json"
     done | sort | uniq -c | awk '{c=$1; $1=""; printf "%s%s (%d runs)", (NR>1?", ":""), substr($0,2), c}')
