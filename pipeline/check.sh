@@ -14,7 +14,9 @@ shift
 ONLY="" REPORT=0 STRICT=0 ANCHOR=0
 while [ $# -gt 0 ]; do
   case $1 in
-    --only) ONLY=$2; shift 2 ;;
+    --only)
+      [ $# -ge 2 ] && [ -n "$2" ] || { echo "check.sh: --only needs a target id (see paper_targets/targets.json)" >&2; exit 2; }
+      ONLY=$2; shift 2 ;;
     --report) REPORT=1; shift ;;
     --strict) STRICT=1; shift ;;
     --anchor) ANCHOR=1; shift ;;
@@ -27,10 +29,23 @@ RUNS=${RUNS:-runs}
 BIN=${BIN:-build/bin}
 PLAN=$RUNS/plan/$PROFILE
 TARGETS=paper_targets/targets.json
+# This process's temporary files go with it, whatever ends it.
+trap 'rm -f "$PLAN"/*.tmp.$$ paper_targets/REPORT*.md.tmp.$$' EXIT
 [ -f "$PLAN/points.tsv" ] || { echo "check.sh: no plan for profile $PROFILE ($PLAN/points.tsv); run make results PROFILE=$PROFILE" >&2; exit 2; }
 # targets are graded against the profile's own tolerances; TOLERANCES=NAME grades an evidence profile (e.g.
 # height) against another profile's (e.g. reduced)
 TOLP=${TOLERANCES:-$PROFILE}
+# Grading against a profile that has no tolerances would pass every target vacuously (INFO): refused.
+tol_profiles=$(jq -r '[.. | objects | select(has("tolerance")) | .tolerance | objects | keys[]] | unique | join(" ")' "$TARGETS")
+case " $tol_profiles " in
+  *" $TOLP "*) ;;
+  *) if [ -n "${TOLERANCES:-}" ]; then
+       echo "check.sh: TOLERANCES=$TOLP: $TARGETS has no tolerances for it; accepted: $tol_profiles" >&2
+     else
+       echo "check.sh: $TARGETS has no tolerances for profile $PROFILE; accepted: $tol_profiles (an evidence profile is graded with TOLERANCES=reduced)" >&2
+     fi
+     exit 2 ;;
+esac
 
 # ---- bundle: every point with its measurement, rdf fit and runs (with CPU seconds), every series fit ------
 BUNDLE=$PLAN/bundle.json
@@ -42,7 +57,10 @@ BUNDLE=$PLAN/bundle.json
     runs="["; sep=""
     for s in ${shas//,/ }; do
       j=$RUNS/$s/run.json
-      if [ ! -s "$j" ] && [ -f "$RUNS/$s/out.h5" ] && [ -x "$BIN/h5tool" ]; then "$BIN/h5tool" info "$RUNS/$s/out.h5" >"$j" || true; fi
+      if [ ! -s "$j" ] && [ -f "$RUNS/$s/out.h5" ] && [ -x "$BIN/h5tool" ]; then
+        # through a per-process temporary name: several checks may read the cache at once
+        if "$BIN/h5tool" info "$RUNS/$s/out.h5" >"$j.tmp.$$"; then mv -f "$j.tmp.$$" "$j"; else rm -f "$j.tmp.$$"; fi
+      fi
       if [ -s "$j" ]; then
         runs="$runs$sep$(jq -c --arg s "$s" '{sha: $s, cpu: ((.wall_seconds // 0) * (.threads // 1)), done: true, stop: (.stop_reason // null), steps: (.steps // null)}' "$j")"
       else
@@ -76,8 +94,9 @@ RESULTS=$PLAN/check.json
 jq -n --slurpfile T0 "$TARGETS" --slurpfile B0 "$BUNDLE" --arg P "$TOLP" -f pipeline/check.jq >"$RESULTS.tmp.$$"
 mv -f "$RESULTS.tmp.$$" "$RESULTS"
 
+# The id is passed as a jq variable ($only), never pasted into the program.
 SEL='.[]'
-[ -n "$ONLY" ] && SEL=".[] | select(.id == \"$ONLY\")"
+[ -n "$ONLY" ] && SEL='.[] | select(.id == $only)'
 [ $ANCHOR = 1 ] && SEL="$SEL | select(.anchor)"
 
 LINE='def s3: if type == "number" then (if . == 0 then "0" else (((fabs | log10) | floor) as $e | (3 - $e) as $d
@@ -88,11 +107,11 @@ LINE='def s3: if type == "number" then (if . == 0 then "0" else (((fabs | log10)
       + "\tpublished \(.published | s3)" + (if .published_err != null then " ± \(.published_err | s3)" else "" end)
       + "\ttolerance \(.tolerance | tol)\t\(.detail)"'
 
-if [ -n "$ONLY" ] && [ "$(jq "[$SEL] | length" "$RESULTS")" = 0 ]; then
+if [ -n "$ONLY" ] && [ "$(jq --arg only "$ONLY" "[$SEL] | length" "$RESULTS")" = 0 ]; then
   echo "check.sh: no target $ONLY in $TARGETS" >&2; exit 2
 fi
 echo "# profile $PROFILE: verdict | target | measured ± err | published | tolerance | detail"
-jq -r "$SEL | $LINE" "$RESULTS"
+jq -r --arg only "$ONLY" "$SEL | $LINE" "$RESULTS"
 
 if [ $REPORT = 1 ]; then
   rep=paper_targets/REPORT.md
@@ -106,7 +125,9 @@ if [ $REPORT = 1 ]; then
     here=$(git -C "$ROOT" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
     git -C "$ROOT" diff --quiet HEAD -- . ':!paper_targets/REPORT*.md' 2>/dev/null || here="$here (uncommitted changes)"
     builds=$(jq -r '[.points[].runs[] | select(.done) | .sha] | unique | .[]' "$BUNDLE" | while read -r sha; do
-      [ -f "$RUNS/$sha/run.json" ] && jq -r '.git_commit[0:12] + (if .git_dirty == 1 then " (dirty)" else "" end)' "$RUNS/$sha/run.json"
+      if [ -f "$RUNS/$sha/run.json" ]; then
+        jq -r '.git_commit[0:12] + (if .git_dirty == 1 then " (dirty)" else "" end)' "$RUNS/$sha/run.json"
+      fi
     done | sort | uniq -c | awk '{c=$1; $1=""; printf "%s%s (%d runs)", (NR>1?", ":""), substr($0,2), c}')
     echo "Graded by checkout $here; targets.json sha256 $(sha256sum "$ROOT/paper_targets/targets.json" | cut -c1-16)…; the runs were made by settle of ${builds:-no finished run}."
     echo "Sizes: $(cut -f6 "$PLAN/points.tsv" | grep -o 'packing\.n=[0-9]*\|packing\.cell=\[[0-9,]*\]' | sort | uniq -c | awk '{printf "%s%s (%d points)", (NR>1?"; ":""), $2, $1}')."
@@ -130,16 +151,19 @@ if [ $REPORT = 1 ]; then
       .[] | "| **\(.verdict)** | `\(.id)` \(.quantity) | \(.published | s3)" + (if .published_err != null then " ± \(.published_err | s3)" else "" end)
       + " | " + (if .measured == null then "–" else (.measured | s3) + (if .err != null then " ± " + (.err | s3) else "" end) end)
       + " | \(.tolerance | tol) | \($P) | \(.cpu_s | round) | \(.source) | \(.detail | gsub("\\|"; "/") | gsub("\n"; " "))"' "$RESULTS"
-    if [ -f figures/out/error_vs_runtime.md ]; then echo; cat figures/out/error_vs_runtime.md; fi
-  } >"$rep"
+    # The error-against-run-time table (make error-vs-runtime) belongs to the reduced report, when it has rows.
+    evr_md=figures/out/error_vs_runtime.md
+    if [ "$PROFILE" = reduced ] && [ -f "$evr_md" ] && grep -q '^| evr_' "$evr_md"; then echo; cat "$evr_md"; fi
+  } >"$rep.tmp.$$"
+  mv -f "$rep.tmp.$$" "$rep"  # an interrupted report leaves the previous one whole
   echo "check.sh: wrote $rep"
 fi
 
 if [ -n "$ONLY" ]; then
-  v=$(jq -r "$SEL | .verdict" "$RESULTS")
+  v=$(jq -r --arg only "$ONLY" "$SEL | .verdict" "$RESULTS")
   case $v in PASS|INFO) exit 0 ;; *) exit 1 ;; esac
 fi
-if [ $STRICT = 1 ] && jq -e "[$SEL | select(.verdict == \"FAIL\" or .verdict == \"MISSING\")] | length > 0" "$RESULTS" >/dev/null; then
+if [ $STRICT = 1 ] && jq -e --arg only "$ONLY" "[$SEL | select(.verdict == \"FAIL\" or .verdict == \"MISSING\")] | length > 0" "$RESULTS" >/dev/null; then
   exit 1
 fi
 exit 0

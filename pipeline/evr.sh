@@ -9,7 +9,12 @@ RUNS=${RUNS:-runs}
 PLAN=$RUNS/plan/evr
 OUT=figures/out
 mkdir -p "$OUT"
-dat=$OUT/error_vs_runtime.dat md=$OUT/error_vs_runtime.md
+[ -f "$PLAN/points.tsv" ] || { echo "error-vs-runtime: no plan of the evr profile ($PLAN/points.tsv); run make error-vs-runtime" >&2; exit 2; }
+# Written under this process's temporary names and renamed once complete: a failure leaves the previous files whole
+# (and no header-only table for check.sh --report to append).
+final_dat=$OUT/error_vs_runtime.dat final_md=$OUT/error_vs_runtime.md
+dat=$final_dat.tmp.$$ md=$final_md.tmp.$$
+trap 'rm -f "$dat" "$md" "$OUT"/error_vs_runtime.*.tmp.$$' EXIT
 echo "# series x N cell ke_stop cpu_s z z_err dz phi phi_err dphi mu   (published: mu=0 z=6.144 phi=0.640; mu=0.5 z=4.90 phi=0.610)" >"$dat"
 {
   echo "## Error against run time (\`make error-vs-runtime\`, one seed per point)"
@@ -41,6 +46,9 @@ while IFS=$'\t' read -r S x key _ shas ov; do
 done <"$PLAN/points.tsv"
 if ! grep -q '^evr' "$dat"; then echo "error-vs-runtime: no measured evr point yet" >&2; exit 1; fi
 for t in png pdf; do
-  gnuplot -e "datafile='$dat'; outfile='$OUT/error_vs_runtime.$t'; term='$t'" figures/error_vs_runtime.gp
+  gnuplot -e "datafile='$dat'; outfile='$OUT/error_vs_runtime.$t.tmp.$$'; term='$t'" figures/error_vs_runtime.gp
 done
-echo "error-vs-runtime: $dat, $md, $OUT/error_vs_runtime.png"
+for t in png pdf; do mv -f "$OUT/error_vs_runtime.$t.tmp.$$" "$OUT/error_vs_runtime.$t"; done
+mv -f "$dat" "$final_dat"
+mv -f "$md" "$final_md"
+echo "error-vs-runtime: $final_dat, $final_md, $OUT/error_vs_runtime.png"

@@ -33,9 +33,15 @@ BIN=${BIN:-build/bin}
 RUNS=${RUNS:-runs}
 PLAN=$RUNS/plan/$PROFILE
 OUT=figures/out/$PROFILE
-DATA=$OUT/data
-mkdir -p "$DATA"
-find "$DATA" -maxdepth 1 \( -name "*.dat" -o -name "*.tmp" \) -delete
+[ -f "$PLAN/points.tsv" ] || { echo "tables: no plan for profile $PROFILE ($PLAN/points.tsv); run make plan PROFILE=$PROFILE" >&2; exit 2; }
+# Every table and caption is written into a fresh directory of this process, which replaces data/ (and the captions
+# replace theirs) only once all are written: a failure or an interrupt leaves the previous tables whole.
+FINAL=$OUT/data
+DATA=$OUT/data.tmp.$$
+CAPS=$OUT/captions.tmp.$$
+trap 'rm -rf "$DATA" "$CAPS"' EXIT
+rm -rf "$DATA" "$CAPS"
+mkdir -p "$DATA" "$CAPS"
 
 num() { jq -r "$1 // \"nan\" | if type == \"number\" then . else \"nan\" end" "$2"; }
 
@@ -51,9 +57,12 @@ label_of() {  # label_of SERIES X -> block title
   esac
 }
 
-runjson() {  # runjson SHA -> path of run.json, made from out.h5 if missing
+runjson() {  # runjson SHA -> path of run.json, made from out.h5 if missing (through a temporary name)
   local d=$RUNS/$1
-  if [ ! -s "$d/run.json" ] && [ -f "$d/out.h5" ]; then "$BIN/h5tool" info "$d/out.h5" >"$d/run.json"; fi
+  if [ ! -s "$d/run.json" ] && [ -f "$d/out.h5" ]; then
+    if "$BIN/h5tool" info "$d/out.h5" >"$d/run.json.tmp.$$"; then mv -f "$d/run.json.tmp.$$" "$d/run.json"
+    else rm -f "$d/run.json.tmp.$$"; fi
+  fi
   echo "$d/run.json"
 }
 
@@ -204,16 +213,28 @@ for fig in 2 3 4 5 6 7 8 9 convergence; do
   seedlist=$(for s in $shas; do scene_val "$s" seed; done | sort -un | paste -sd' ')
   npts=$(echo "$sel" | grep -c .)
   # Provenance: the settle builds of the runs (their run.json), the analysis of the points (measure.json), this checkout.
-  builds=$(for s in $shas; do j=$(runjson "$s"); [ -s "$j" ] && jq -r '.git_commit[0:12] + (if .git_dirty == 1 then " (dirty)" else "" end)' "$j"; done |
-    sort | uniq -c | awk '{c=$1; $1=""; printf "%s%s (%d runs)", (NR>1?", ":""), substr($0,2), c}')
-  analysis=$(echo "$sel" | cut -f3 | sort -u | while read -r k; do f=$RUNS/points/$k/measure.json; [ -s "$f" ] && jq -r '.git_commit[0:12]' "$f"; done | sort -u | paste -sd' ')
-  cat >"$OUT/fig$fig.caption.txt" <<EOF
+  # (if, not &&: a missing last run or point must not end the loop, and so the script, with a failure)
+  builds=$(for s in $shas; do
+    j=$(runjson "$s")
+    if [ -s "$j" ]; then jq -r '.git_commit[0:12] + (if .git_dirty == 1 then " (dirty)" else "" end)' "$j"; fi
+  done | sort | uniq -c | awk '{c=$1; $1=""; printf "%s%s (%d runs)", (NR>1?", ":""), substr($0,2), c}')
+  analysis=$(echo "$sel" | cut -f3 | sort -u | while read -r k; do
+    f=$RUNS/points/$k/measure.json
+    if [ -s "$f" ]; then jq -r '.git_commit[0:12]' "$f"; fi
+  done | sort -u | paste -sd' ')
+  cat >"$CAPS/fig$fig.caption.txt" <<EOF
 Fig. ${fig}: ${TITLE[$fig]}
 Profile: $PROFILE. $sizes. Points: $npts, seeds per point: $seeds (seeds $seedlist). Runs: $nruns.
 CPU time: $(printf '%.0f' "$cpu") s (sum over the runs of settle's wall_seconds x threads).
 Made by: settle ${builds:-?}; measure ${analysis:-?}; tables at checkout $here. Every run is listed in data/runs.dat.
 Paper values from paper_targets/targets.json in black open symbols / dashed lines; this work in colour with 1-sigma error bars.
 EOF
-  [ "$fig" = convergence ] && mv -f "$OUT/figconvergence.caption.txt" "$OUT/convergence.caption.txt"
+  if [ "$fig" = convergence ]; then mv -f "$CAPS/figconvergence.caption.txt" "$CAPS/convergence.caption.txt"; fi
 done
-echo "tables: $PROFILE -> $DATA ($(ls "$DATA" | wc -l) files)"
+# Swap the new tables in, then the captions.
+rm -rf "$FINAL.old.$$"
+if [ -d "$FINAL" ]; then mv "$FINAL" "$FINAL.old.$$"; fi
+mv "$DATA" "$FINAL"
+rm -rf "$FINAL.old.$$"
+find "$CAPS" -maxdepth 1 -name '*.caption.txt' -exec mv -f {} "$OUT/" \;  # (set -f: no globbing here)
+echo "tables: $PROFILE -> $FINAL ($(ls "$FINAL" | wc -l) files)"
