@@ -14,7 +14,8 @@
 #     `scontrol update StartTime=now`);
 #  5. compares every output with the same scene run locally by plain settle (no checkpoint): all datasets
 #     and attributes with h5diff (no tolerance) except /parameters, and the /parameters attributes (h5tool
-#     info) except threads, command_line, wall_seconds, resumed (and h5tool's own "file");
+#     info) except threads, command_line, wall_seconds, resumed, checkpoint_build (only a resumed run has it)
+#     (and h5tool's own "file");
 #  6. make sweep-status must say 5 done; a run marked failed must be resubmitted alone by make sweep-resubmit
 #     (an array of exactly that index) and come back identical;
 #  7. stops every daemon it started (trap EXIT), by pid.
@@ -247,7 +248,7 @@ wait_queue "$JID"
 say "array job $JID left the queue"
 
 # ---------------------------------------------------------------------------------------------- 5. compare
-VOLATILE='del(.threads, .command_line, .wall_seconds, .resumed, .file)'
+VOLATILE='del(.threads, .command_line, .wall_seconds, .resumed, .checkpoint_build, .file)'
 compare_row() {  # compare_row INDEX
   local s; s=$(sha_of "$1")
   local out=$RUNS/$s/out.h5 ref=$T/ref/$s.h5
