@@ -14,6 +14,14 @@ RDF_WINDOW ?=
 RDF_WIDE_WINDOW ?= 1e-3 1e-1
 export BIN RUNS RDF_WINDOW RDF_WIDE_WINDOW THREADS NICE
 
+# A bad THREADS, NICE or CHECKPOINT_EVERY is refused here, once, before any run starts (run_one.sh --check-env
+# names the variable, its value and the accepted range).
+ENV_CHECK := $(shell THREADS='$(THREADS)' NICE='$(NICE)' CHECKPOINT_EVERY='$(CHECKPOINT_EVERY)' \
+  sh $(PIPE)/run_one.sh --check-env 2>&1)
+ifneq ($(ENV_CHECK),)
+$(error $(ENV_CHECK))
+endif
+
 PLAN_DIR := $(RUNS)/plan/$(PROFILE)
 include $(PLAN_DIR)/plan.mk
 
@@ -21,10 +29,17 @@ include $(PLAN_DIR)/plan.mk
 .SUFFIXES:
 .PHONY: results tables figures report convergence
 
-results: $(PLAN_MEASURES) $(PLAN_FITS)
+# A run's post-files (run.json, observables.dat: h5tool info / observables of its out.h5) are targets of their
+# own: run_one.sh makes them after settle, and this rule remakes them when they are missing or older than out.h5
+# (a crash after settle, a failed post-step). A post-step failure fails this rule, never out.h5's, so
+# .DELETE_ON_ERROR cannot delete the run.
+%/run.json %/observables.dat: %/out.h5
+	@$(PIPE)/run_one.sh --post $*
+
+results: $(PLAN_MEASURES) $(PLAN_FITS) $(PLAN_POSTS)
 
 # The tables are cheap: one stamp rebuilds all of them when any measurement, fit or the target file changes.
-TABLE_DEPS := $(PLAN_MEASURES) $(PLAN_FITS) $(PLAN_DIR)/points.tsv $(PLAN_DIR)/fits.tsv \
+TABLE_DEPS := $(PLAN_MEASURES) $(PLAN_FITS) $(PLAN_POSTS) $(PLAN_DIR)/points.tsv $(PLAN_DIR)/fits.tsv \
   paper_targets/targets.json $(PIPE)/tables.sh
 $(DATA)/.stamp: $(TABLE_DEPS)
 	@$(PIPE)/tables.sh $(PROFILE)

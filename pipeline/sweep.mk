@@ -35,7 +35,15 @@ SWEEP_ENV = BIN=$(PIPE_BIN) RUNS=$(RUNS) SLURM_PARTITION='$(SLURM_PARTITION)' SL
 LOCAL_RUNS ?= $(if $(wildcard $(RUNS)/plan/$(PROFILE)/sweep.jobs),no,yes)
 export LOCAL_RUNS
 
-.PHONY: sweep pipeline-sweep sweep-manifest sweep-status sweep-resubmit sweep-estimate sweep-local-tasks
+.PHONY: sweep pipeline-sweep sweep-manifest sweep-status sweep-resubmit sweep-estimate sweep-local-tasks \
+  pipeline-env-check
+
+# THREADS, NICE and CHECKPOINT_EVERY are checked once, before the plan (and so before any run directory is
+# touched): one message naming the variable, its value and the accepted range, exit 2 (run_one.sh --check-env).
+# This holds for every target that plans (figures, results, sweep, ...), not only the sweeps.
+pipeline-plan: pipeline-env-check
+pipeline-env-check:
+	@THREADS='$(THREADS)' NICE='$(NICE)' CHECKPOINT_EVERY='$(CHECKPOINT_EVERY)' sh pipeline/run_one.sh --check-env
 
 sweep: build
 	+@$(MAKE) --no-print-directory pipeline-sweep

@@ -118,8 +118,26 @@ run_state() {
 }
 
 # ---------------------------------------------------------------------------------------------- sbatch
+# check_submit_env: the variables of a submission, before anything is written (one message, exit 2)
+check_submit_env() {
+  local t=${SLURM_TIME:-12:00:00} msg
+  # THREADS, NICE, CHECKPOINT_EVERY: the checks of run_one.sh (the tasks' own), with the sweep's defaults
+  if ! msg=$(THREADS=${THREADS:-1} NICE=${NICE:-0} CHECKPOINT_EVERY=${CHECKPOINT_EVERY:-600} \
+             sh "$ROOT/pipeline/run_one.sh" --check-env 2>&1); then
+    msg=${msg#run_one: }; die "${msg/ (unset: 1 under make -j, else all cores)/}"
+  fi
+  if ! [[ ${SIGNAL_LEAD:-120} =~ ^[0-9]{1,5}$ ]] || [ "${SIGNAL_LEAD:-120}" -gt 65535 ]; then
+    die "SIGNAL_LEAD=${SIGNAL_LEAD:-}: accepted: an integer 0..65535 (seconds before the time limit; sbatch --signal=B:TERM@S)"
+  fi
+  if ! [[ ${THROTTLE:-64} =~ ^[0-9]{1,7}$ ]] || [ "${THROTTLE:-64}" -lt 1 ]; then
+    die "THROTTLE=${THROTTLE:-}: accepted: an integer >= 1 (tasks running at once; sbatch --array=...%N)"
+  fi
+  [[ $t =~ ^([0-9]+|[0-9]+:[0-9]+|[0-9]+:[0-9]+:[0-9]+|[0-9]+-[0-9]+|[0-9]+-[0-9]+:[0-9]+|[0-9]+-[0-9]+:[0-9]+:[0-9]+|UNLIMITED|INFINITE|unlimited|infinite)$ ]] ||
+    die "SLURM_TIME=$t: accepted: sbatch --time formats M, M:S, H:M:S, D-H, D-H:M, D-H:M:S (e.g. 12:00:00, 1-00:00:00)"
+}
+
 submit() {  # submit MANIFEST_COPY ARRAYSPEC
-  local man=$1 spec=$2 hash jid opts=()
+  local man=$1 spec=$2 hash jid out opts=()
   command -v "$SBATCH" >/dev/null 2>&1 || die "$SBATCH not found (SCHEDULER=slurm needs a Slurm client)"
   hash=$(basename "$man" .tsv)
   opts=(--parsable --job-name="silbert-$PROFILE-$hash" --array="$spec%${THROTTLE:-64}"
@@ -134,8 +152,16 @@ submit() {  # submit MANIFEST_COPY ARRAYSPEC
   [ -n "${SLURM_EXTRA:-}" ] && opts+=(${SLURM_EXTRA})
   opts+=(--export="ALL,BIN=${BIN:-$ROOT/build/bin},RUNS=$RUNS,THREADS=${THREADS:-1},NICE=${NICE:-0},CHECKPOINT_EVERY=${CHECKPOINT_EVERY:-600}")
   echo "sweep: $SBATCH ${opts[*]} pipeline/slurm/task.sh $man" >&2
-  jid=$("$SBATCH" "${opts[@]}" pipeline/slurm/task.sh "$man") || die "sbatch failed"
-  jid=${jid%%;*}
+  out=$("$SBATCH" "${opts[@]}" pipeline/slurm/task.sh "$man") || die "sbatch failed"
+  # sbatch --parsable prints "ID" or "ID;CLUSTER"; anything else is not recorded (sweep.jobs switches make figures
+  # to LOCAL_RUNS=no, so only a real job id may go there)
+  out=${out%"${out##*[![:space:]]}"}   # trailing blanks, a CR
+  jid=${out%%;*}
+  if ! [[ $jid =~ ^[0-9]+$ ]]; then
+    echo "sweep: $SBATCH printed '$(printf '%s' "$out" | tr '\n' ' ' | cut -c1-200)', not a job id (ID or ID;CLUSTER);" \
+         "nothing recorded in $JOBS (check squeue for a job named silbert-$PROFILE-$hash)" >&2
+    exit 1
+  fi
   printf '%s\t%s\t%s\t%s\n' "$jid" "$man" "$spec" "$(date -Is)" >>"$JOBS"
   echo "sweep: $PROFILE: submitted array job $jid ($(count_spec "$spec") tasks, at most ${THROTTLE:-64} at once);" \
        "logs $PLAN/slurm/${jid}_<index>.out; make sweep-status PROFILE=$PROFILE" >&2
@@ -234,10 +260,10 @@ status() {
 
 case $cmd in
   manifest) make_manifest ;;
-  submit) man=$(make_manifest); k=$(rows "$man" | wc -l)
+  submit) check_submit_env; man=$(make_manifest); k=$(rows "$man" | wc -l)
           [ "$k" -gt 0 ] || die "the plan of $PROFILE has no runs"
           submit "$man" "0-$((k - 1))" >/dev/null ;;
-  resubmit) man=$(make_manifest); spec=$(todo_indices "$man")
+  resubmit) check_submit_env; man=$(make_manifest); spec=$(todo_indices "$man")
             if [ -z "$spec" ]; then echo "sweep: $PROFILE: nothing to resubmit (all done, running or queued)" >&2
             else submit "$man" "$spec" >/dev/null; fi ;;
   todo) man=$(make_manifest); todo_indices "$man" ;;

@@ -42,6 +42,8 @@ if [ -n "${SLURM_JOB_ID:-}" ]; then
 else
   tag="local"
 fi
+# a bad THREADS, NICE or CHECKPOINT_EVERY: one message, exit 2, before the run directory is touched
+sh pipeline/run_one.sh --check-env || exit 2
 ts() { date '+%F %T'; }
 echo "[task $(ts)] index $idx ${sha:0:12} $series seed $seed on $(hostname) ($tag, threads ${THREADS:-auto})"
 [ -f "$out" ] && { echo "[task $(ts)] index $idx: $out exists; nothing to do"; exit 0; }
