@@ -239,6 +239,18 @@ std::vector<PairContact> write(const std::string& path, const Spec& s) {
   return contacts;
 }
 
+Spec small_fcc(double mu, double kn) {
+  Spec s;
+  double lx = 0;
+  auto all = fcc(4, 21, 0.999, 0.5, lx);
+  s.bed.assign(all.begin(), all.begin() + 32);
+  s.grains.assign(all.begin() + 32, all.end());
+  s.lx = s.ly = lx;
+  s.mu = mu;
+  s.kn = kn;
+  return s;
+}
+
 std::vector<Vec3> fcc(int m, int layers, double a, double z0, double& lx) {
   // Conventional cube side c = √2 a; layer L at height z0 + L c/2 holds (0,0),(c/2,c/2) per cube, shifted by
   // (c/2, 0) on odd layers.

@@ -51,6 +51,9 @@ std::vector<PairContact> write(const std::string& path, const Spec& s);
 // Lattices: `layers` layers starting at height z0, nearest-neighbour distance a (a < 1 compresses).
 // FCC in its cubic orientation ((001) layers a/√2 apart); cells of m × m conventional cubes in x, y.
 std::vector<Vec3> fcc(int m, int layers, double a, double z0, double& lx);
+// The small packing most CLI tests use: an FCC crystal of 4 × 4 cubes and 21 layers compressed to a = 0.999 from
+// z = 0.5, its lowest 32 spheres made the bed (672 spheres in all: 640 grains).
+Spec small_fcc(double mu = 0.5, double kn = 2e5);
 std::vector<Vec3> simple_cubic(int m, int layers, double a, double z0, double& lx);
 // A flat square bed of spheres with spacing `a` at height z, covering lx × ly.
 std::vector<Vec3> square_bed(double lx, double ly, double a, double z);

@@ -60,18 +60,6 @@ json load(const std::string& p) {
   return json::parse(in);
 }
 
-synth::Spec small_fcc(double mu, double kn = 2e5) {
-  synth::Spec s;
-  double lx = 0;
-  auto all = synth::fcc(4, 21, 0.999, 0.5, lx);
-  s.bed.assign(all.begin(), all.begin() + 32);
-  s.grains.assign(all.begin() + 32, all.end());
-  s.lx = s.ly = lx;
-  s.mu = mu;
-  s.kn = kn;
-  return s;
-}
-
 // A measure-like JSON with the fields `fit` reads.
 std::string fake_measure(double kn, double phi_i, double z, double z_err, double phi, double phi_err) {
   json j;
@@ -90,7 +78,7 @@ std::string fake_measure(double kn, double phi_i, double z, double z_err, double
 
 TEST(CliMeasure, WritesJsonWithTheDocumentedKeys) {
   const auto in = synth::temp_path("cli_fcc") + ".h5";
-  synth::write(in, small_fcc(0.5));
+  synth::write(in, synth::small_fcc(0.5));
   const auto out = synth::temp_path("cli_fcc_out") + ".json";
   const auto r = run(SILBERT_MEASURE_EXE, "'" + in + "' -o '" + out + "' --bottom-margin 4 --top-margin 3");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -137,7 +125,7 @@ TEST(CliMeasure, WritesJsonWithTheDocumentedKeys) {
 
 TEST(CliMeasure, BadInputsGiveOneLineExitTwoAndNoOutput) {
   const auto good = synth::temp_path("cli_good") + ".h5";
-  synth::write(good, small_fcc(0.5));
+  synth::write(good, synth::small_fcc(0.5));
   const auto junk = synth::temp_path("cli_junk") + ".h5";
   std::ofstream(junk) << "this is not an HDF5 file at all\n";
   const auto trunc = synth::temp_path("cli_trunc") + ".h5";
@@ -147,7 +135,7 @@ TEST(CliMeasure, BadInputsGiveOneLineExitTwoAndNoOutput) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
     std::ofstream(trunc, std::ios::binary) << buf;
   }
-  auto other = small_fcc(0.5);
+  auto other = synth::small_fcc(0.5);
   other.schema = "lammps-dump/1";
   const auto schema = synth::temp_path("cli_schema") + ".h5";
   synth::write(schema, other);
@@ -333,7 +321,7 @@ void expect_refused(const std::string& exe, const std::string& prog, const std::
 const std::string& fcc_file() {
   static const std::string p = [] {
     const auto f = synth::temp_path("opt_fcc") + ".h5";
-    synth::write(f, small_fcc(0.5));
+    synth::write(f, synth::small_fcc(0.5));
     return f;
   }();
   return p;

@@ -85,12 +85,7 @@ void replace_ds(hid_t f, const char* ds, std::vector<hsize_t> dims) {
 
 // A small packing (2 frames, 640 grains, 32 bed spheres) in the simulator's layout.
 std::string packing(const std::string& stem) {
-  synth::Spec s;
-  double lx = 0;
-  auto all = synth::fcc(4, 21, 0.999, 0.5, lx);
-  s.bed.assign(all.begin(), all.begin() + 32);
-  s.grains.assign(all.begin() + 32, all.end());
-  s.lx = s.ly = lx;
+  const synth::Spec s = synth::small_fcc();
   const auto p = synth::temp_path(stem) + ".h5";
   synth::write(p, s);
   // synthetic.cpp writes only /observables/kinetic_energy; settle writes these too (README "Output layout")
