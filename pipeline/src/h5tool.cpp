@@ -463,7 +463,7 @@ int cmd_observables(const std::string& path) {
   const auto kin = in.doubles(ke + "value");
   const auto nc = in.ints("/observables/contacts/value");
   const auto mo = in.doubles("/observables/max_overlap/value");
-  std::string text = "# " + path + ": step time kinetic_energy(mgd/grain) contacts(pairs) max_overlap(d)\n";
+  std::string text = "# " + path + ": step time(sqrt(d/g)) kinetic_energy(mgd/grain) contacts(pairs) max_overlap(d)\n";
   char line[160];
   for (size_t i = 0; i < step.size(); ++i) {
     std::snprintf(line, sizeof line, "%lld %.9g %.6e %lld %.6e\n", step[i], time[i], kin[i], nc[i], mo[i]);
