@@ -29,6 +29,7 @@ set -f
 PROFILE=${1:?usage: tables.sh PROFILE}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
+. "$ROOT/pipeline/provenance.sh"
 BIN=${BIN:-build/bin}
 RUNS=${RUNS:-runs}
 PLAN=$RUNS/plan/$PROFILE
@@ -57,13 +58,9 @@ label_of() {  # label_of SERIES X -> block title
   esac
 }
 
-runjson() {  # runjson SHA -> path of run.json, made from out.h5 if missing (through a temporary name)
-  local d=$RUNS/$1
-  if [ ! -s "$d/run.json" ] && [ -f "$d/out.h5" ]; then
-    if "$BIN/h5tool" info "$d/out.h5" >"$d/run.json.tmp.$$"; then mv -f "$d/run.json.tmp.$$" "$d/run.json"
-    else rm -f "$d/run.json.tmp.$$"; fi
-  fi
-  echo "$d/run.json"
+runjson() {  # runjson SHA -> path of run.json, made from out.h5 if missing or stale (provenance.sh)
+  ensure_run_json "$RUNS/$1"
+  echo "$RUNS/$1/run.json"
 }
 
 cpu_of() {  # cpu_of SHA,SHA,... -> sum of wall_seconds * threads
@@ -78,8 +75,7 @@ cpu_of() {  # cpu_of SHA,SHA,... -> sum of wall_seconds * threads
 
 scene_val() { sed -n "s/^$2 *= *\([^#]*\).*/\1/p" "$RUNS/$1/scene.toml" | head -n1 | tr -d ' "'; }
 
-here=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-git diff --quiet HEAD -- 2>/dev/null || here="$here (uncommitted changes)"
+here=$(checkout_id)
 echo "# series x seed sha wall_s threads steps stop_reason   (profile $PROFILE; tables at checkout $here)" >"$DATA/runs.dat"
 
 # ---- per series tables ------------------------------------------------------------------------------------
@@ -213,11 +209,8 @@ for fig in 2 3 4 5 6 7 8 9 convergence; do
   seedlist=$(for s in $shas; do scene_val "$s" seed; done | sort -un | paste -sd' ')
   npts=$(echo "$sel" | grep -c .)
   # Provenance: the settle builds of the runs (their run.json), the analysis of the points (measure.json), this checkout.
-  # (if, not &&: a missing last run or point must not end the loop, and so the script, with a failure)
-  builds=$(for s in $shas; do
-    j=$(runjson "$s")
-    if [ -s "$j" ]; then jq -r '.git_commit[0:12] + (if .git_dirty == 1 then " (dirty)" else "" end)' "$j"; fi
-  done | sort | uniq -c | awk '{c=$1; $1=""; printf "%s%s (%d runs)", (NR>1?", ":""), substr($0,2), c}')
+  # (if, not &&: a missing last point must not end the loop, and so the script, with a failure)
+  builds=$(run_builds $(for s in $shas; do echo "$RUNS/$s"; done))
   analysis=$(echo "$sel" | cut -f3 | sort -u | while read -r k; do
     f=$RUNS/points/$k/measure.json
     if [ -s "$f" ]; then jq -r '.git_commit[0:12]' "$f"; fi

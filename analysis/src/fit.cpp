@@ -78,9 +78,9 @@ void check_data(const FitData& d, std::size_t n_free, const FitOptions& opt, con
 }
 
 void check_max_iter(const FitOptions& opt) {
-  if (opt.max_iter < 1 || opt.max_iter > 1000000)
-    throw InputError("--max-iter = " + std::to_string(opt.max_iter) +
-                     " is out of range; accepted: integer in [1, 1000000]");
+  if (opt.max_iter < 1 || opt.max_iter > limits::max_iter_max)
+    throw InputError("--max-iter = " + std::to_string(opt.max_iter) + " is out of range; accepted: integer in [1, " +
+                     std::to_string(limits::max_iter_max) + "]");
 }
 
 FitResult run_fit(const std::string& model_name, const std::vector<std::string>& names, const ModelFn& model,
@@ -245,9 +245,10 @@ double stiffness_at_exponent(const std::vector<double>& x, const std::vector<dou
 
 // The rdf window, echoed when it is refused.
 void check_window(double lo, double hi) {
-  if (std::isfinite(lo) && std::isfinite(hi) && lo > 0 && hi > lo) return;
+  if (std::isfinite(lo) && std::isfinite(hi) && lo > 0 && hi > lo && hi <= limits::window_max) return;
   std::ostringstream s;
-  s << "rdf: window LO = " << lo << ", HI = " << hi << " (--window LO HI): must be finite with 0 < LO < HI";
+  s << "rdf: window LO = " << lo << ", HI = " << hi
+    << " (--window LO HI): must be finite with 0 < LO < HI <= " << limits::window_max;
   throw InputError(s.str());
 }
 
@@ -350,9 +351,11 @@ FitResult fit_rdf_poisson(const RdfBins& all, double lo, double hi, const FitOpt
 }
 
 FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, const FitOptions& opt) {
-  if (fix_exponent && !(std::isfinite(*fix_exponent) && *fix_exponent > 0)) {
+  if (fix_exponent && !(std::isfinite(*fix_exponent) && *fix_exponent >= limits::exponent_min &&
+                        *fix_exponent <= limits::exponent_max)) {
     std::ostringstream e;
-    e << "stiffness: --fix-exponent = " << *fix_exponent << " is out of range; accepted: finite number > 0";
+    e << "stiffness: --fix-exponent = " << *fix_exponent << " is out of range; accepted: finite number in ["
+      << limits::exponent_min << ", " << limits::exponent_max << "] (the --profile-exponent grid)";
     throw InputError(e.str());
   }
   const std::size_t nfree = fix_exponent ? 2 : 3;
@@ -408,12 +411,15 @@ FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, co
 }
 
 ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma, const FitOptions& opt) {
+  if (opt.unit_weights)
+    throw InputError("--unit-weights does not apply to --profile-exponent (its nsigma interval needs the error bars)");
   check_data(d, 3, opt, "stiffness");
   for (double k : d.x)
     if (!(k > 0)) throw InputError("stiffness: every k_n must be positive");
-  if (!(std::isfinite(nsigma) && nsigma > 0)) {
+  if (!(std::isfinite(nsigma) && nsigma > 0 && nsigma <= limits::nsigma_max)) {
     std::ostringstream e;
-    e << "stiffness: --nsigma = " << nsigma << " is out of range; accepted: finite number > 0";
+    e << "stiffness: --nsigma = " << nsigma << " is out of range; accepted: finite number in (0, " << limits::nsigma_max
+      << "]";
     throw InputError(e.str());
   }
   double lsum = 0;
@@ -433,12 +439,12 @@ ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma, cons
   };
   ExponentProfile P;
   P.nsigma = nsigma;
-  P.unit_weights = opt.unit_weights;
   P.dof = static_cast<int>(d.x.size()) - 3;
   constexpr int kGrid = 400;
   std::size_t ibest = 0;
   for (int g = 0; g < kGrid; ++g) {
-    const double al = 0.01 * std::pow(400.0, g / static_cast<double>(kGrid - 1));  // 0.01 … 4
+    const double al = limits::exponent_min * std::pow(limits::exponent_max / limits::exponent_min,
+                                                      g / static_cast<double>(kGrid - 1));  // 0.01 … 4
     P.alpha.push_back(al);
     P.chi2.push_back(chi2_at(al, nullptr, nullptr));
     if (P.chi2.back() < P.chi2[ibest]) ibest = static_cast<std::size_t>(g);
@@ -494,11 +500,10 @@ nlohmann::json profile_to_json(const ExponentProfile& p, const nlohmann::json& r
   out["interval"] = {{"nsigma", p.nsigma}, {"delta_chi2", p.nsigma * p.nsigma}, {"alpha_n_lo", p.lo},
                      {"alpha_n_hi", p.hi}, {"lo_at_grid_edge", p.lo_at_edge},   {"hi_at_grid_edge", p.hi_at_edge}};
   out["profile"] = {{"alpha_n", p.alpha}, {"chi2", p.chi2}};
-  out["method"] = std::string("chi2 profile: z_inf and a by ") +
-                  (p.unit_weights ? "unweighted linear least squares (unit weights: error bars ignored)"
-                                  : "weighted linear least squares (weights 1/sigma^2)") +
-                  " at each alpha_n of a log grid 0.01..4 (400 points)";
-  out["unit_weights"] = p.unit_weights;
+  out["method"] =
+      "chi2 profile: z_inf and a by weighted linear least squares (weights 1/sigma^2) at each alpha_n of a log grid "
+      "0.01..4 (400 points)";
+  out["unit_weights"] = false;  // refused by profile_stiffness_exponent
   out["range"] = range;
   out["inputs"] = inputs;
   out["git_commit"] = build_info::git_commit;

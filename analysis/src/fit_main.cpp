@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     s->add_flag("--unit-weights", opt.unit_weights, "ignore error bars; errors scaled by sqrt(chi2/dof)");
     s->add_flag("--scale-errors", opt.scale_errors, "scale parameter errors by sqrt(chi2/dof)");
     s->add_option("--max-iter", opt.max_iter, "iteration limit of the Levenberg-Marquardt driver")
-        ->check(int_in(1, 1000000))
+        ->check(int_in(1, limits::max_iter_max))
         ->capture_default_str();
   };
   std::string rdf_in;
@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   rdf->add_option("input", rdf_in, "measure JSON")->required();
   rdf->add_option("--window", window, "fit range of (r-d)/d: LO HI with 0 < LO < HI <= 1 (gr_log ends at 1)")
       ->expected(2)
-      ->check(real_in(0, 1, true, false))
+      ->check(real_in(0, limits::window_max, true, false))
       ->capture_default_str();
   std::string method = "poisson";
   rdf->add_option("--method", method,
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   auto* fix_opt = st->add_option("--fix-exponent", fix_exp,
                                  "hold alpha_n at this value (e.g. 0.5 or 0.25; 0.01..4, the range of the "
                                  "--profile-exponent grid)")
-                      ->check(real_in(0.01, 4));
+                      ->check(real_in(limits::exponent_min, limits::exponent_max));
   bool profile = false;
   double nsigma = 2;
   auto* prof_opt = st->add_flag("--profile-exponent", profile,
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
                        ->excludes(fix_opt);
   st->add_option("--nsigma", nsigma,
                  "interval of --profile-exponent: chi2 <= chi2_min + nsigma^2 (needs --profile-exponent; at most 10)")
-      ->check(real_in(0, 10, true, false))
+      ->check(real_in(0, limits::nsigma_max, true, false))
       ->needs(prof_opt)
       ->capture_default_str();
   common(st);
@@ -178,11 +178,6 @@ int main(int argc, char** argv) {
       range = {{"variable", "(r-d)/d"}, {"min", window[0]}, {"max", window[1]}, {"n_points", r.dof + 2}};
     } else {
       const bool stiff = static_cast<bool>(*st);
-      // The profile's interval is chi2 <= chi2_min + nsigma^2 with the error bars as weights: without them it has
-      // no meaning (chi2 is not rescaled there), so the two are not combined.
-      if (stiff && profile && opt.unit_weights)
-        throw InputError(
-            "--unit-weights does not apply to --profile-exponent (its nsigma interval needs the error bars)");
       const auto& files = stiff ? st_in : pi_in;
       FitData d;
       for (const auto& f : files) {

@@ -55,30 +55,6 @@ hid_t make_group(hid_t parent, const char* name) {
   return checked(H5Gcreate2(parent, name, H5P_DEFAULT, pl, H5P_DEFAULT), name);
 }
 
-void write_ds(hid_t parent, const char* name, hid_t mem_type, hid_t file_type, const std::vector<hsize_t>& dims,
-              const void* data) {
-  H space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  H pl(dcpl(), H5Pclose);
-  H ds(checked(H5Dcreate2(parent, name, file_type, space, H5P_DEFAULT, pl, H5P_DEFAULT), name), H5Dclose);
-  bool empty = false;
-  for (auto d : dims) empty = empty || d == 0;
-  if (!empty) check(H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
-}
-void write_doubles(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const double* data) {
-  write_ds(parent, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, dims, data);
-}
-void attr_string(hid_t obj, const char* name, const std::string& value);
-// A dataset with a dimension, with its H5MD `unit` attribute (units.hpp); dimensionless ones and counts have none.
-void write_doubles(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const double* data,
-                   const char* unit) {
-  write_doubles(parent, name, dims, data);
-  H ds(checked(H5Dopen2(parent, name, H5P_DEFAULT), name), H5Dclose);
-  attr_string(ds, "unit", unit);
-}
-void write_int64s(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const std::int64_t* data) {
-  write_ds(parent, name, H5T_NATIVE_INT64, H5T_STD_I64LE, dims, data);
-}
-
 void attr_string(hid_t obj, const char* name, const std::string& value) {
   H type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type, value.empty() ? 1 : value.size());
@@ -88,6 +64,26 @@ void attr_string(hid_t obj, const char* name, const std::string& value) {
   std::string v = value.empty() ? std::string(1, '\0') : value;
   check(H5Awrite(a, type, v.data()), name);
 }
+
+// `unit`: the H5MD `unit` attribute of a dataset with a dimension (units.hpp); dimensionless ones and counts have none.
+void write_ds(hid_t parent, const char* name, hid_t mem_type, hid_t file_type, const std::vector<hsize_t>& dims,
+              const void* data, const char* unit = nullptr) {
+  H space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  H pl(dcpl(), H5Pclose);
+  H ds(checked(H5Dcreate2(parent, name, file_type, space, H5P_DEFAULT, pl, H5P_DEFAULT), name), H5Dclose);
+  bool empty = false;
+  for (auto d : dims) empty = empty || d == 0;
+  if (!empty) check(H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+  if (unit) attr_string(ds, "unit", unit);
+}
+void write_doubles(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const double* data,
+                   const char* unit = nullptr) {
+  write_ds(parent, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, dims, data, unit);
+}
+void write_int64s(hid_t parent, const char* name, const std::vector<hsize_t>& dims, const std::int64_t* data) {
+  write_ds(parent, name, H5T_NATIVE_INT64, H5T_STD_I64LE, dims, data);
+}
+
 void attr_strings(hid_t obj, const char* name, const std::vector<std::string>& values) {
   std::size_t len = 1;
   for (const auto& v : values) len = std::max(len, v.size() + 1);

@@ -19,6 +19,15 @@ struct RdfBins {
   std::vector<double> x, count, pairs, norm;
 };
 
+// Accepted ranges of the fit options (the library checks them; `fit --help` shows them).
+namespace limits {
+inline constexpr int max_iter_max = 1000000;
+// The exponent profile's grid, and so also the range of a held exponent: 0.01 … 4.
+inline constexpr double exponent_min = 0.01, exponent_max = 4.0;
+inline constexpr double nsigma_max = 10;
+inline constexpr double window_max = 1;  // gr_log ends at (r − d)/d = 1
+}  // namespace limits
+
 struct FitOptions {
   bool unit_weights = false;  // ignore σ (all 1) and scale the errors by √(χ²/dof)
   bool scale_errors = false;  // multiply the errors by √(χ²/dof) even with σ given
@@ -53,13 +62,13 @@ FitResult fit_stiffness(const FitData& d, std::optional<double> fix_exponent, co
 // Eq. 7's exponent by profile χ²: for each α_n on a log grid 0.01 … 4 (400 points) z_∞ and ã are solved exactly
 // (weighted linear least squares), giving χ²(α_n). The nσ interval is where χ² ≤ χ²_min + n² (one parameter).
 // Unlike the free fit this has an answer when the best α_n lies at the edge of the grid (data nearly linear in
-// log k_n): the interval is then open on that side. x = k_n, y = z.
+// log k_n): the interval is then open on that side. x = k_n, y = z. Needs the error bars: with
+// FitOptions::unit_weights the interval would have no meaning (χ² is not rescaled), so that is an InputError.
 struct ExponentProfile {
   std::vector<double> alpha, chi2;
   double best_alpha = NAN, chi2_min = NAN, z_inf = NAN, a = NAN;
   double nsigma = 2, lo = NAN, hi = NAN;
   bool lo_at_edge = false, hi_at_edge = false;
-  bool unit_weights = false;  // χ² with σ = 1 (FitOptions::unit_weights)
   int dof = 0;
 };
 ExponentProfile profile_stiffness_exponent(const FitData& d, double nsigma = 2, const FitOptions& opt = {});
