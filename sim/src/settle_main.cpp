@@ -22,6 +22,7 @@
 
 namespace {
 constexpr int kExitInput = 2, kExitGuard = 3, kExitIo = 4, kExitInterrupted = 5;
+constexpr double kCheckpointEveryMin = 0.01, kCheckpointEveryMax = 1e7;  // seconds
 
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_signal(int) { g_stop = 1; }
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
   auto* checkpoint_opt = app.add_option("--checkpoint", checkpoint_path,
                                         "write an exact checkpoint here periodically and on SIGTERM/SIGINT");
   app.add_option("--checkpoint-every", checkpoint_every, "seconds of wall time between checkpoints (default 600)")
-      ->check(CLI::Range(0.01, 1e7))
+      ->check(CLI::Range(kCheckpointEveryMin, kCheckpointEveryMax))
       ->needs(checkpoint_opt);
   app.add_flag("--resume", resume, "continue from --checkpoint if it exists (else start afresh)");
   try {
@@ -91,7 +92,8 @@ int main(int argc, char** argv) {
   }
   // CLI::Range lets NaN through (every comparison with it is false).
   if (!std::isfinite(checkpoint_every)) {
-    std::cerr << "settle: --checkpoint-every " << checkpoint_every << ": accepted: [0.01, 1e7] seconds\n";
+    std::cerr << "settle: --checkpoint-every " << checkpoint_every << ": accepted: [" << kCheckpointEveryMin << ", "
+              << kCheckpointEveryMax << "] seconds\n";
     return kExitInput;
   }
   std::ostringstream cmdline;
@@ -153,6 +155,7 @@ int main(int argc, char** argv) {
     return kExitInput;
   }
   const std::string scene_text = scene.to_toml(), scene_sha = scene.sha256();
+  const std::string build_id = build_identity();
   if (resume && output_scene_sha(out_path) == scene_sha) {
     std::cerr << "settle: " << out_path << " already holds this scene's finished run; nothing to do\n";
     return 0;
@@ -175,7 +178,7 @@ int main(int argc, char** argv) {
       checkpoint_build = ck.writer_build;
       // Bitwise continuation holds for the build that wrote the checkpoint; another one continues correctly but
       // may round differently. Allowed (a sweep may be resumed after an update), said, and recorded.
-      if (checkpoint_build != build_identity())
+      if (checkpoint_build != build_id)
         std::cerr << "settle: warning: checkpoint written by another build ("
                   << (checkpoint_build.empty() ? std::string("not recorded") : checkpoint_build)
                   << "); the output records it as checkpoint_build\n";
@@ -223,7 +226,7 @@ int main(int argc, char** argv) {
   auto save_checkpoint = [&](const dem::Simulation& s, const dem::RunRecord& r) {
     bool ok = true;
     try {
-      dem::write_checkpoint(checkpoint_path, s, r, scene_text, scene_sha, build_identity());
+      dem::write_checkpoint(checkpoint_path, s, r, scene_text, scene_sha, build_id);
     } catch (const std::exception& e) {
       std::cerr << "settle: warning: checkpoint not written (" << e.what() << "); the previous one is kept\n";
       ok = false;
