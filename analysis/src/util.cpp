@@ -1,5 +1,6 @@
 #include "analysis/util.hpp"
 
+#include <fcntl.h>
 #include <openssl/evp.h>
 #include <unistd.h>
 
@@ -70,27 +71,30 @@ void write_file_atomic(const std::string& path, const std::string& content) {
                         "); not replaced");
   }
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    errno = 0;
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError("cannot write '" + path + "': " + why_not_creatable(path, errno));
-    errno = 0;
-    out << content;
-    out.close();  // close errors (a full disk) count too
-    if (!out) {
-      const int err = errno;
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw OutputError("cannot write '" + path + "': " + (err != 0 ? std::strerror(err) : "write failed"));
-    }
+  // Written, synced and closed before the rename, each step checked (a full disk shows in write, fsync or close), as
+  // the simulator writes its outputs: after a crash `path` holds the old file or the whole new one.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw OutputError("cannot write '" + path + "': " + why_not_creatable(path, errno));
+  auto fail = [&](int err, bool open) {
+    if (open) ::close(fd);
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw OutputError("cannot write '" + path + "': " + (err != 0 ? std::strerror(err) : "write failed"));
+  };
+  for (std::size_t done = 0; done < content.size();) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail(n < 0 ? errno : 0, true);
+    done += static_cast<std::size_t>(n);
   }
+  if (::fsync(fd) != 0) fail(errno, true);
+  if (::close(fd) != 0) fail(errno, false);
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::error_code ec2;
-    const bool dir = std::filesystem::is_directory(path, ec2);
     std::filesystem::remove(tmp, ec2);
-    throw OutputError("cannot write '" + path + "': " + (dir ? std::string("it is a directory") : ec.message()));
+    throw OutputError("cannot write '" + path + "': " + ec.message());
   }
 }
 
