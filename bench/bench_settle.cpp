@@ -12,6 +12,7 @@
 //       --no-audit: the scene key run.energy_audit = false (no energy audit, as LAMMPS: the like-for-like run)
 //       --active-skin: SimOptions::active_skin (the no-audit pair loop's active list; tuning only)
 //       --active-hot-steps: SimOptions::active_hot_steps (0: no hot grains; tuning only)
+//       --pipeline-min: SimOptions::pipeline_min (a huge value: no pipelined steps; tuning only)
 //   bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]
 //   bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]
 //       physics check: 10^4 steps of a fixed dense pile (N = 2000) from the initial state stored in REF.h5;
@@ -445,7 +446,7 @@ long max_rss_kb() {
 }
 
 int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin,
-             double active_hot_steps) {
+             double active_hot_steps, std::int64_t pipeline_min) {
   omp_set_num_threads(threads);
   Workload w = load_workload(file);
   dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly, w.mu);
@@ -453,6 +454,7 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
   dem::SimOptions options;
   if (active_skin >= 0) options.active_skin = active_skin;
   if (active_hot_steps >= 0) options.active_hot_steps = active_hot_steps;
+  if (pipeline_min >= 0) options.pipeline_min = pipeline_min;
   auto sim = dem::make_simulation(sc, std::move(w.state), options);
   const auto t_before = sim->timing();
   const auto builds0 = sim->neighbors().builds;
@@ -477,12 +479,13 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
   const double n = static_cast<double>(sim->state().n);
   std::printf(
       "RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
-      "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld\n",
+      "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld\n",
       wall, n * static_cast<double>(steps) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
       t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
       static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(),
       omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0,
-      static_cast<long long>(t.active_builds - t_before.active_builds));
+      static_cast<long long>(t.active_builds - t_before.active_builds),
+      static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps));
   return 0;
 }
 
@@ -989,7 +992,7 @@ void usage() {
       "             [--newton on|off] [--max-wall SECONDS]\n"
       "bench_settle --prepare [--work DIR]\n"
       "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS] [--no-audit] [--active-skin D]\n"
-      "             [--active-hot-steps K]\n"
+      "             [--active-hot-steps K] [--pipeline-min N]\n"
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
       "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
@@ -1004,6 +1007,7 @@ int main(int argc, char** argv) {
   std::int64_t steps = 1000;
   double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1,
          active_hot_steps = -1;  // < 0: SimOptions' default
+  std::int64_t pipeline_min = -1;
   bool lammps = true, prep_only = false, audit = true;
   std::ostringstream cmd;
   for (int i = 0; i < argc; ++i) cmd << (i ? " " : "") << argv[i];
@@ -1022,6 +1026,7 @@ int main(int argc, char** argv) {
       else if (a == "--no-audit") audit = false;
       else if (a == "--active-skin") active_skin = std::stod(val());
       else if (a == "--active-hot-steps") active_hot_steps = std::stod(val());
+      else if (a == "--pipeline-min") pipeline_min = std::stoll(val());
       else if (a == "--steps-scale") steps_scale = std::stod(val());
       else if (a == "--newton") newton = val();
       else if (a == "--prepare") prep_only = true;
@@ -1043,7 +1048,8 @@ int main(int argc, char** argv) {
       }
     }
     if (threads <= 0) threads = omp_get_max_threads();
-    if (!run_file.empty()) return run_ours(run_file, threads, steps, max_wall, audit, active_skin, active_hot_steps);
+    if (!run_file.empty())
+      return run_ours(run_file, threads, steps, max_wall, audit, active_skin, active_hot_steps, pipeline_min);
     if (!traj_check.empty()) return trajectory_check(traj_check, threads, tol, audit);
     if (!traj_write.empty()) return trajectory_write(traj_write, work, threads, source);
     if (prep_only) {

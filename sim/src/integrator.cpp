@@ -21,6 +21,9 @@ constexpr std::size_t kPairBlock = 1024;              // a multiple of pairs::kL
 constexpr std::size_t kParallelMin = 1024;            // grains below which step() runs serially
 constexpr std::size_t kGatherBlock = kGrainBlock;     // grains per work item of the gather: a KE block (fused kick)
 constexpr std::size_t kGrainChunk = 1024;             // grains per work item of steps 1–2 and 5
+// Gather blocks per stage of the pipelined step (pipelined_step): 1024 grains and their ~4000 pairs, whose data
+// and records stay in L2 from drift to gather; one block (256 grains) per stage cut the pair kernel's runs short.
+constexpr std::size_t kPipeBlocks = 4;
 static_assert(kPairBlock % pairs::kLanes == 0);
 
 using pairs::PairSums;
@@ -53,6 +56,7 @@ class SimulationImpl final : public Simulation {
     skin_ = scene.skin;
     active_skin_ = std::min(o.active_skin, skin_);
     active_hot_steps_ = o.active_hot_steps;
+    pipeline_min_ = o.pipeline_min;
     n_ = static_cast<std::size_t>(s_.n);
     // Small systems run serially: a parallel region costs a futex round trip (~5 µs), more than the work.
     par_ = omp_get_max_threads() > 1 && n_ >= kParallelMin;
@@ -121,6 +125,24 @@ class SimulationImpl final : public Simulation {
                               h * inv_i,
                               lim2,
                               lim2_active};
+    // Without the audit, when the displacement bound proves that no list is due this step (bound_allows_pipeline),
+    // steps 1–5 run as one pipelined sweep over the grains (pipelined_step): the same operations on the same
+    // values, so the same bits, with each grain's data read from memory about once instead of three times.
+    if constexpr (!Audit) {
+      if (skip_nl_test && pipe_ready_ && bound_allows_pipeline()) {
+        if constexpr (Frictional)
+          if (!xi_active_valid_) load_xi_active();
+        pipelined_step(ga);
+        ke_ = sum_ke_blocks();
+        ++s_.step;
+        s_.time = static_cast<double>(s_.step) * dt_;
+        if (timed) timing_.forces += 16 * std::chrono::duration<double>(clock::now() - t0).count();
+        ++timing_.steps;
+        ++timing_.nl_tests_skipped;
+        ++timing_.pipelined_steps;
+        return;
+      }
+    }
     // 1. half kick, 2. drift (and the rebuild criteria: bit 0 the neighbour list, bit 1 the active list)
     int moved = grain_loop(ga, true);
     // The skipped neighbour-list test is done exactly once the active list's bound no longer holds (bit 1).
@@ -164,6 +186,7 @@ class SimulationImpl final : public Simulation {
     history_to_state();
     xi_active_valid_ = false;
     nl_test_bounded_ = false;  // positions may be edited
+    bound_u2_ = NAN;           // and velocities and forces: the pipeline's bound is unknown until the next step
     return s_;
   }
   const State& state() const override {
@@ -492,8 +515,169 @@ class SimulationImpl final : public Simulation {
     use_gather_ = gather_ && active_.size() >= 2 * n_;
     if (use_gather_)
       pairs::gather_list_active(active_i_.data(), active_j_.data(), na, n_, gather_list_, gather_start_, scratch_);
+    build_pipeline(nhot);
+    bound_d2_ = 0;  // every grain is at its reference now
     active_stale_ = false;
     ++timing_.active_builds;
+  }
+
+  // The schedule of pipelined_step for the active list just built (no audit). Needs grains in cell order (so that
+  // a pair's two grains are close in storage order), no hot grains (whose pairs are not displacement-bounded), at
+  // least as many listed pairs as grains (a pile, not a gas), and every pair (i, j) with i < j (the half list). Per
+  // gather block b of kGatherBlock grains [g0, g1):
+  //   drift_need_[b]   grains [0, drift_need_[b]) are drifted before the pairs of rows [g0, g1) are computed:
+  //                    g1 and every partner j of rows below g1 (a running maximum);
+  //   gather_low_[b]   the lowest i of a pair (i, j) with j in the block, or g0 (a block whose partners start in
+  //                    an earlier thread's range waits for that range's sweep).
+  // Since i < j, all pairs of a block's grains are in its own rows or earlier ones.
+  // The blocks are split into one range per thread with about equal pairs + grains; each range's head zone
+  // [g0, head) (the partners of earlier ranges' rows) must lie inside it.
+  void build_pipeline(std::size_t nhot) {
+    pipe_ready_ = false;
+    if constexpr (!Audit) {
+      if (!sort_ || nhot > 0 || static_cast<std::int64_t>(n_) < pipeline_min_) return;
+      const std::size_t na = active_.size(), nb = (n_ + kGatherBlock - 1) / kGatherBlock;
+      // A gas (fewer listed pairs than grains) rebuilds its active list every few steps and its steps are cheap
+      // grain loops: there this schedule's cost is not repaid (bench dilute20k, 1 thread: 10% slower with it).
+      if (na < n_) return;
+      const auto nn = static_cast<std::uint32_t>(n_);
+      act_row_.assign(n_ + 1, 0);
+      for (std::size_t p = 0; p < na; ++p) {
+        if (p > 0 && active_i_[p] < active_i_[p - 1]) return;           // not in row order
+        if (active_j_[p] < nn && active_j_[p] <= active_i_[p]) return;  // not a half list
+        ++act_row_[active_i_[p] + 1];
+      }
+      for (std::size_t i = 0; i < n_; ++i) act_row_[i + 1] += act_row_[i];
+      drift_need_.assign(nb, 0);
+      gather_low_.assign(nb, 0);
+      std::uint32_t run = 0;
+      for (std::size_t b = 0; b < nb; ++b) {
+        const auto g0 = static_cast<std::uint32_t>(b * kGatherBlock);
+        const auto g1 = static_cast<std::uint32_t>(std::min(n_, (b + 1) * kGatherBlock));
+        run = std::max(run, g1);
+        for (std::uint32_t p = act_row_[g0]; p < act_row_[g1]; ++p)
+          if (active_j_[p] < nn) run = std::max(run, active_j_[p] + 1);
+        drift_need_[b] = run;
+        gather_low_[b] = g0;
+      }
+      for (std::size_t p = 0; p < na; ++p) {
+        const std::uint32_t j = active_j_[p];
+        if (j >= nn) continue;
+        const std::size_t b = j / kGatherBlock;
+        gather_low_[b] = std::min(gather_low_[b], active_i_[p]);
+      }
+      const std::size_t nt = par_ ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
+      if (nb < 2 * nt) return;
+      double total = 0;
+      for (std::size_t b = 0; b < nb; ++b)
+        total += static_cast<double>(act_row_[std::min(n_, (b + 1) * kGatherBlock)] - act_row_[b * kGatherBlock]) +
+                 static_cast<double>(std::min(n_, (b + 1) * kGatherBlock) - b * kGatherBlock);
+      pipe_ranges_.assign(nt, PipeRange{});
+      std::size_t b = 0;
+      double acc = 0;
+      for (std::size_t t = 0; t < nt; ++t) {
+        PipeRange& r = pipe_ranges_[t];
+        r.b0 = b;
+        const double goal = total * static_cast<double>(t + 1) / static_cast<double>(nt);
+        while (b < nb && (t + 1 == nt || acc < goal)) {
+          acc += static_cast<double>(act_row_[std::min(n_, (b + 1) * kGatherBlock)] - act_row_[b * kGatherBlock]) +
+                 static_cast<double>(std::min(n_, (b + 1) * kGatherBlock) - b * kGatherBlock);
+          ++b;
+        }
+        r.b1 = b;
+        if (r.b1 <= r.b0) return;
+        const std::size_t g0 = r.b0 * kGatherBlock, g1 = std::min(n_, r.b1 * kGatherBlock);
+        r.head = r.b0 == 0 ? g0 : std::max<std::size_t>(g0, drift_need_[r.b0 - 1]);
+        if (r.head > g1) return;  // an earlier range's partners reach past this one
+      }
+      pipe_ready_ = true;
+    }
+  }
+
+  // Steps 1–5 of one step without the audit, as a sweep over the gather blocks instead of three passes over all
+  // grains (step(); the caller has checked bound_allows_pipeline, so no list is due). Per thread, over its range of
+  // blocks b in order: drift (steps 1–2) the grains up to drift_need_[b], compute the pairs of rows b (step 4),
+  // then gather and kick block b (step 5), whose pairs are all done then (i < j). Every grain is drifted before
+  // any pair reads it, and gathered and kicked only after the last pair that reads its velocity, so each quantity
+  // is computed from the same values by the same operations as in the three passes: the same bits, at any thread
+  // count. With T threads: phase 1, each range drifts its head zone (the partners of earlier ranges' rows);
+  // phase 2, the sweep, leaving out the blocks with partners in an earlier range; phase 3, those blocks. The
+  // sweep keeps a few thousand grains and their pair records in cache between drift, pairs and gather (the
+  // working set of a pile of 2e5 grains is ~5x the last-level cache).
+  void pipelined_step(const pairs::GrainArgs& ga) {
+    if constexpr (!Audit) {
+      const pairs::PairArgs<Frictional, Audit> args = pair_args(true);
+      pairs::GatherArgs<Frictional, Audit> g = gather_args();
+      const pairs::GatherKernel<Frictional, Audit> gather = use_gather_ ? gather_ : nullptr;
+      const std::size_t nb = (n_ + kGatherBlock - 1) / kGatherBlock;
+      ke_blocks_.resize(nb);
+      u2_blocks_.resize(nb);
+      g.u2_next = u2_blocks_.data();  // the SIMD gather's kick and gather_block's scalar one
+      if (gather) {
+        g.kick = &ga;
+        g.ke = ke_blocks_.data();
+      }
+      const pairs::HookeKernel<Frictional, Audit> kernel = kernel_;
+      const pairs::GrainKernel grains = grain_kernel_;
+      const std::size_t nt = pipe_ranges_.size();
+      std::int64_t contacts = 0;
+      double max_overlap = 0, d2 = 0, u2 = 0;
+      int moved = 0;
+      // Ranges are dealt to the threads in turn (one each unless the runtime gives fewer threads than asked for);
+      // each phase does all of a thread's ranges, and a barrier ends it.
+#pragma omp parallel num_threads(nt) reduction(+ : contacts) reduction(max : max_overlap, d2, u2) \
+    reduction(| : moved) if (nt > 1)
+      {
+        const std::size_t t0 = static_cast<std::size_t>(omp_get_thread_num());
+        const std::size_t stride = static_cast<std::size_t>(omp_get_num_threads());
+        auto drift = [&](std::size_t a, std::size_t e) {
+          if (a >= e) return;
+          moved |= grains ? grains(ga, true, a, e, &d2) : pairs::scalar_grains(ga, true, a, e, &d2);
+        };
+        auto gather_kick = [&](std::size_t b) {
+          const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
+          u2_blocks_[b] = 0;
+          gather_block(g, gather, &ga, i0, i1);
+          u2 = std::max(u2, u2_blocks_[b]);
+        };
+        // Phase 1: the head zones, which earlier ranges' rows read.
+        for (std::size_t t = t0; t < nt; t += stride) drift(pipe_ranges_[t].b0 * kGatherBlock, pipe_ranges_[t].head);
+#pragma omp barrier
+        // Phase 2: the sweep.
+        PairSums ps;
+        for (std::size_t t = t0; t < nt; t += stride) {
+          const PipeRange& r = pipe_ranges_[t];
+          const std::size_t g0 = r.b0 * kGatherBlock, g1 = std::min(n_, r.b1 * kGatherBlock);
+          std::size_t drifted = r.head;
+          for (std::size_t b = r.b0; b < r.b1; b += kPipeBlocks) {
+            const std::size_t be = std::min(r.b1, b + kPipeBlocks);
+            const std::size_t need = std::min<std::size_t>(drift_need_[be - 1], g1);
+            drift(drifted, need);
+            drifted = std::max(drifted, need);
+            const std::size_t k0 = act_row_[b * kGatherBlock], k1 = act_row_[std::min(n_, be * kGatherBlock)];
+            const std::size_t k = kernel ? kernel(args, k0, k1, ps) : k0;
+            pairs::scalar_pairs<Frictional, L, Audit>(args, k, k1, ps);
+            // Every pair of a block's grains is in its rows or earlier ones (i < j): all done now.
+            for (std::size_t c = b; c < be; ++c)
+              if (gather_low_[c] >= g0) gather_kick(c);  // else phase 3
+          }
+        }
+        contacts += ps.contacts;
+        max_overlap = std::max(max_overlap, ps.max_overlap);
+#pragma omp barrier
+        // Phase 3: the blocks with partners in earlier ranges, whose pairs are all done now.
+        for (std::size_t t = t0; t < nt; t += stride)
+          for (std::size_t b = pipe_ranges_[t].b0; b < pipe_ranges_[t].b1; ++b)
+            if (gather_low_[b] < pipe_ranges_[t].b0 * kGatherBlock) gather_kick(b);
+      }
+      // The bound proved that no list is due; the drift's own tests must agree.
+      if (moved != 0) throw std::logic_error("pipelined step: a list became due against the displacement bound");
+      if constexpr (Frictional) history_in_state_ = false;
+      contacts_ = contacts;
+      max_overlap_ = max_overlap;
+      bound_d2_ = d2;
+      bound_u2_ = u2;
+    }
   }
 
   // Step 4. With `kick` (no audit, update), also step 5: each block of kGrainBlock grains gets its half kick and
@@ -508,20 +692,7 @@ class SimulationImpl final : public Simulation {
     // With the audit every pair of the list in order (its energy sums depend on the pair index); without it the
     // active list.
     const std::size_t m = Audit ? nl_.size() : active_.size();
-    const pairs::PairArgs<Frictional, Audit> args{Audit ? nl_.i_of.data() : active_i_.data(),
-                                                  Audit ? nl_.j.data() : active_j_.data(),
-                                                  s_.pos.data(),
-                                                  s_.vel.data(),
-                                                  s_.omega.data(),
-                                                  s_.bed.data(),
-                                                  static_cast<std::uint32_t>(n_),
-                                                  s_.box,
-                                                  p_,
-                                                  dt_,
-                                                  update,
-                                                  out_.data(),
-                                                  fn_.data(),
-                                                  Audit ? s_.history.xi.data() : xi_active_.data()};
+    const pairs::PairArgs<Frictional, Audit> args = pair_args(update);
     const std::size_t nblocks = (m + kPairBlock - 1) / kPairBlock;
     PairSums* sums = sums_.data();
     const pairs::HookeKernel<Frictional, Audit> kernel = kernel_;
@@ -554,35 +725,74 @@ class SimulationImpl final : public Simulation {
       s_.dissipated.coulomb += total.d_coulomb;
     }
     // Deterministic gather (pairs::scalar_gather).
-    pairs::GatherArgs<Frictional, Audit> g{out_.data(),          Audit ? nullptr : record_of_.data(),
-                                           nl_.row_start.data(), nl_.rev_start.data(),
-                                           nl_.rev_pair.data(),  nl_.rev_pair.size(),
-                                           gather_list_.data(),  gather_start_.data(),
-                                           force_.data(),        fdn_grain_.data(),
-                                           torque_.data(),       ftan_grain_.data()};
+    pairs::GatherArgs<Frictional, Audit> g = gather_args();
     const pairs::GatherKernel<Frictional, Audit> gather = use_gather_ ? gather_ : nullptr;
     const std::size_t ngb = (n_ + kGatherBlock - 1) / kGatherBlock;
     // Step 5 in the gather: inside the SIMD gather, or after each block of the scalar one (kGatherBlock =
     // kGrainBlock: one KE block per gather block either way).
     const bool kicked = update && kick;
     if (kicked) ke_blocks_.resize(ngb);
-    if (gather) {
-      if (kicked) {
-        g.kick = kick;
-        g.ke = ke_blocks_.data();
-      }
-#pragma omp parallel for schedule(static) if (par_)
-      for (std::size_t b = 0; b < ngb; ++b) gather(g, b * kGatherBlock, std::min(n_, (b + 1) * kGatherBlock));
-    } else {
-      const pairs::KickKeKernel kick_ke = kicked ? kick_ke_kernel_ : nullptr;
-      double* const ke_blocks = ke_blocks_.data();
-#pragma omp parallel for schedule(static) if (par_)
-      for (std::size_t b = 0; b < ngb; ++b) {
-        const std::size_t i0 = b * kGatherBlock, i1 = std::min(n_, i0 + kGatherBlock);
-        pairs::scalar_gather<Frictional, Audit>(g, i0, i1);
-        if (kicked) ke_blocks[b] = kick_ke ? kick_ke(*kick, i0, i1) : pairs::scalar_kick_ke(*kick, i0, i1);
-      }
+    // Without the audit, the kicked blocks also give the next drift's largest speed (bound_allows_pipeline).
+    const bool track = !Audit && kicked && pipe_ready_;
+    if (track) {
+      u2_blocks_.assign(ngb, 0.0);
+      g.u2_next = u2_blocks_.data();
     }
+    if (gather && kicked) {
+      g.kick = kick;
+      g.ke = ke_blocks_.data();
+    }
+#pragma omp parallel for schedule(static) if (par_)
+    for (std::size_t b = 0; b < ngb; ++b)
+      gather_block(g, gather, kicked ? kick : nullptr, b * kGatherBlock, std::min(n_, (b + 1) * kGatherBlock));
+    if (track) {
+      double u2 = 0;
+      for (std::size_t b = 0; b < ngb; ++b) u2 = std::max(u2, u2_blocks_[b]);
+      bound_u2_ = u2;
+    } else {
+      bound_u2_ = NAN;
+    }
+  }
+
+  // Forces and torques of grains [i0, i1) (one gather block), and with `kick` their step 5 and KE block: in the SIMD
+  // gather (g.kick set by the caller) or after the scalar one.
+  void gather_block(const pairs::GatherArgs<Frictional, Audit>& g, pairs::GatherKernel<Frictional, Audit> gather,
+                    const pairs::GrainArgs* kick, std::size_t i0, std::size_t i1) {
+    if (gather) {
+      gather(g, i0, i1);
+      return;
+    }
+    pairs::scalar_gather<Frictional, Audit>(g, i0, i1);
+    if (kick) {
+      const std::size_t b = i0 / kGatherBlock;
+      double* const u2 = g.u2_next ? g.u2_next + b : nullptr;
+      ke_blocks_[b] = kick_ke_kernel_ ? kick_ke_kernel_(*kick, i0, i1, u2) : pairs::scalar_kick_ke(*kick, i0, i1, u2);
+    }
+  }
+
+  pairs::PairArgs<Frictional, Audit> pair_args(bool update) {
+    return {Audit ? nl_.i_of.data() : active_i_.data(),
+            Audit ? nl_.j.data() : active_j_.data(),
+            s_.pos.data(),
+            s_.vel.data(),
+            s_.omega.data(),
+            s_.bed.data(),
+            static_cast<std::uint32_t>(n_),
+            s_.box,
+            p_,
+            dt_,
+            update,
+            out_.data(),
+            fn_.data(),
+            Audit ? s_.history.xi.data() : xi_active_.data()};
+  }
+  pairs::GatherArgs<Frictional, Audit> gather_args() {
+    return {out_.data(),          Audit ? nullptr : record_of_.data(),
+            nl_.row_start.data(), nl_.rev_start.data(),
+            nl_.rev_pair.data(),  nl_.rev_pair.size(),
+            gather_list_.data(),  gather_start_.data(),
+            force_.data(),        fdn_grain_.data(),
+            torque_.data(),       ftan_grain_.data()};
   }
 
   // Without the audit the pair loop reads and writes Δs_t by active-list position (contiguous vectors instead of
@@ -607,16 +817,32 @@ class SimulationImpl final : public Simulation {
   }
 
   // Steps 1–2 (drift) or 5 over all grains (pairs::scalar_grains), in fixed chunks; returns the rebuild bits.
+  // Without the audit the drift also gives the largest |x − x_active|² (bound_d2_, for bound_allows_pipeline).
   int grain_loop(const pairs::GrainArgs& a, bool drift) {
     const std::size_t nchunks = (n_ + kGrainChunk - 1) / kGrainChunk;
     const pairs::GrainKernel kernel = grain_kernel_;
+    const bool track = !Audit && drift && pipe_ready_ && a.pos_at_active;
     int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) if (par_)
+    double d2 = 0;
+#pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : d2) if (par_)
     for (std::size_t c = 0; c < nchunks; ++c) {
       const std::size_t i0 = c * kGrainChunk, i1 = std::min(n_, i0 + kGrainChunk);
-      moved |= kernel ? kernel(a, drift, i0, i1) : pairs::scalar_grains(a, drift, i0, i1);
+      double* const d2p = track ? &d2 : nullptr;
+      moved |= kernel ? kernel(a, drift, i0, i1, d2p) : pairs::scalar_grains(a, drift, i0, i1, d2p);
     }
+    if (drift) bound_d2_ = track ? d2 : NAN;
     return moved;
+  }
+
+  // Whether the coming step can be pipelined: every grain then moves at most D + δt U from its active-list reference,
+  // D² = bound_d2_ (largest |x − x_active|² after the last drift, 0 after a build) and U² = bound_u2_ (largest
+  // |v_half|² of the coming drift, from the last kick), and where that is below active_skin/2 neither list is due
+  // (the neighbour-list test is then skipped as well: skip_nl_test). The relative margin 1e-9 and the absolute
+  // 1e-12 d cover the rounding of the drift and of the distance test (positions are O(10²) d, ulp ~ 1e-14 d).
+  // NaN (unknown: after the setup evaluation, a state edit, a step that was not tracked) is never allowed.
+  bool bound_allows_pipeline() const {
+    const double b = std::sqrt(bound_d2_) + dt_ * std::sqrt(bound_u2_);
+    return b * (1 + 1e-9) + 1e-12 < 0.5 * active_skin_;
   }
 
   // The blocks' KE sums in ke_blocks_ (step 5 in the gather, compute_forces), in block order; mean per grain.
@@ -701,6 +927,17 @@ class SimulationImpl final : public Simulation {
   std::vector<std::uint8_t> hot_;  // build_active: grain i is hot (all its pairs listed, not displacement-tested)
   bool active_stale_ = true;
   bool nl_test_bounded_ = false;  // the neighbour-list test is false while the active list stands (build_active)
+  // The whole-step pipeline (build_pipeline, pipelined_step; no audit).
+  struct PipeRange {
+    std::size_t b0 = 0, b1 = 0, head = 0;  // gather blocks [b0, b1), head zone [b0·kGatherBlock, head)
+  };
+  std::int64_t pipeline_min_ = 8192;                    // SimOptions::pipeline_min
+  bool pipe_ready_ = false;                             // the schedule below is that of the current active list
+  std::vector<std::uint32_t> act_row_;                  // [n + 1]: first active-list position of row i
+  std::vector<std::uint32_t> drift_need_, gather_low_;  // per gather block (build_pipeline)
+  std::vector<PipeRange> pipe_ranges_;                  // one per thread
+  // After each step: the largest |x − x_active|² and the largest speed² the coming drift will have; NaN: unknown.
+  double bound_d2_ = NAN, bound_u2_ = NAN;
   GrainArray force_ = grain_array(grain_slot::force), torque_ = grain_array(grain_slot::torque);
   // Per pair (with the audit) or per active-list position: forces and torque (gathered per grain), and f_n.
   std::vector<pairs::PairForce<Frictional, Audit>> out_;
@@ -711,6 +948,8 @@ class SimulationImpl final : public Simulation {
   std::vector<double> fn_;
   std::vector<PairSums> sums_;
   std::vector<double> ke_blocks_;
+  std::vector<double>
+      u2_blocks_;  // per gather block: the kick's bound on the next drift's speed² (GatherArgs::u2_next)
   double ke_ = 0, elastic_ = 0;
   StepTiming timing_;
   std::int64_t contacts_ = 0;

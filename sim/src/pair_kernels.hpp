@@ -203,6 +203,7 @@ struct GatherArgs {
   // they are in L1), the block's KE (kick_ke_kernel) to ke[block]; nullptr: the integrator does step 5 after.
   const GrainArgs* kick = nullptr;
   double* ke = nullptr;
+  double* u2_next = nullptr;  // with kick: per block, the kick's u2_next (scalar_kick_ke), from 0; nullptr: none
 };
 
 // The order of scalar_gather as one flat list, for the SIMD gather (one loop without data-dependent branches): for
@@ -291,19 +292,27 @@ inline Vec3 half_kick(const GrainArgs& a, std::size_t i) {
   if (a.omega) a.omega[i] += a.h_inv_i * a.torque[i];
   return v;
 }
-inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
+// With `d2_active` (drift and pos_at_active set), *d2_active is raised to the largest |x − x_active|² (the
+// integrator's displacement bound for pipelined steps; a NaN reference, a hot grain's, leaves it alone).
+inline int scalar_grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1, double* d2_active = nullptr) {
   int moved = 0;
+  double d2max = d2_active ? *d2_active : 0.0;
   for (std::size_t i = i0; i < i1; ++i) {
     const Vec3 v = half_kick(a, i);
     if (!drift) continue;
     a.pos[i] += a.dt * v;
     if (a.pos_at_build && norm2(a.pos[i] - a.pos_at_build[i]) > a.lim2) moved |= 1;
-    if (a.pos_at_active && norm2(a.pos[i] - a.pos_at_active[i]) > a.lim2_active) moved |= 2;
+    if (a.pos_at_active) {
+      const double d2 = norm2(a.pos[i] - a.pos_at_active[i]);
+      if (d2 > a.lim2_active) moved |= 2;
+      if (d2 > d2max) d2max = d2;
+    }
   }
+  if (d2_active) *d2_active = d2max;
   return moved;
 }
 // The AVX-512 version of scalar_grains (same result), or nullptr.
-using GrainKernel = int (*)(const GrainArgs&, bool drift, std::size_t i0, std::size_t i1);
+using GrainKernel = int (*)(const GrainArgs&, bool drift, std::size_t i0, std::size_t i1, double* d2_active);
 GrainKernel grain_kernel(SimdPath path);
 // The kinetic-energy sum, one rule for every path (integrator.cpp: compute_ke, and step 5 in the SIMD or scalar
 // gather): grains in blocks of kKeBlock; within a block, grain i adds ½ m |v_i|² to lane i mod 8 of one set of eight
@@ -326,18 +335,29 @@ struct KeLanes {
 // Step 5 and the kinetic energy in one pass, over grains [i0, i1) of one KE block (i0 a multiple of 8): the half
 // kick of scalar_grains (drift = false), each grain's terms after its kick added to `acc`. The AVX-512 version
 // (kick_ke_kernel) does 8 grains at a time, lane for lane the same, and returns acc.sum().
-inline void scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, KeLanes& acc) {
+// With `u2_next`, *u2_next is raised to at least the largest |v + (δt/2)(F/m) − (δt/2) g ẑ|² after the kick: the
+// speed² of the next step's drift (the integrator's displacement bound; the AVX-512 version bounds it by 3 × the
+// largest component², which is enough for a bound).
+inline void scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, KeLanes& acc,
+                           double* u2_next = nullptr) {
+  double u2max = u2_next ? *u2_next : 0.0;
   for (std::size_t i = i0; i < i1; ++i) {
     acc.add(i, half_kick(a, i));
     if (a.omega) acc.add_spin(i, a.omega[i]);
+    if (u2_next) {
+      Vec3 u = a.vel[i] + a.h * (a.inv_m * a.force[i]);
+      u.z -= a.hg;
+      u2max = std::max(u2max, norm2(u));
+    }
   }
+  if (u2_next) *u2_next = u2max;
 }
-inline double scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
+inline double scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double* u2_next = nullptr) {
   KeLanes acc;
-  scalar_kick_ke(a, i0, i1, acc);
+  scalar_kick_ke(a, i0, i1, acc, u2_next);
   return acc.sum();
 }
-using KickKeKernel = double (*)(const GrainArgs&, std::size_t i0, std::size_t i1);
+using KickKeKernel = double (*)(const GrainArgs&, std::size_t i0, std::size_t i1, double* u2_next);
 KickKeKernel kick_ke_kernel(SimdPath path);
 
 // SIMD kernels for the Hooke law (pair_kernels_simd.cpp). They do positions [k0, k0 + kLanes·⌊(k1 − k0)/kLanes⌋)

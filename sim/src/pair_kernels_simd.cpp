@@ -87,7 +87,7 @@ inline void store_lanes(double* base, const vd (&c)[C], At at) {
 }
 #include "pair_kernel_simd.inc"
 
-double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1);  // step 5 of one KE block
+double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double* u2_next);  // step 5 of one KE block
 
 // scalar_gather over gather_list(), a record (PairForce) as one zmm (its first up to 8 doubles) and, for the
 // 12-double record (frictional with the audit), one ymm (doubles 8 … 11). Records: frictional with the audit
@@ -147,7 +147,8 @@ void gather_grains(const GatherArgs<Frictional, Audit>& g, std::size_t i0, std::
         g.torque[i] = {s[3], s[4], s[5]};
       }
     }
-    if (g.kick) g.ke[b0 / block] = kick_ke(*g.kick, b0, b1);  // b0 is a block start (i0 is: integrator.cpp)
+    // b0 is a block start (i0 is: integrator.cpp)
+    if (g.kick) g.ke[b0 / block] = kick_ke(*g.kick, b0, b1, g.u2_next ? g.u2_next + b0 / block : nullptr);
   }
 }
 
@@ -212,7 +213,7 @@ struct Kick {
   const double* torque;
 };
 
-int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
+int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1, double* d2_active) {
   const Kick kick(a);
   const __m512d dt = _mm512_set1_pd(a.dt), lim2 = _mm512_set1_pd(a.lim2), lim2a = _mm512_set1_pd(a.lim2_active);
   const Deinterleave split;
@@ -220,6 +221,7 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
   const double* const build = reinterpret_cast<const double*>(a.pos_at_build);
   const double* const active = reinterpret_cast<const double*>(a.pos_at_active);
   __mmask8 moved = 0, moved_active = 0;
+  __m512d d2max = _mm512_setzero_pd();  // largest |x − x_active|² per lane (max_pd: a NaN lane is passed over)
   std::size_t i = i0;
   for (; i + 8 <= i1; i += 8) {
     __m512d sq[3], sqa[3];
@@ -242,15 +244,23 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1) {
     }
     if (drift) {
       if (build) moved |= _mm512_cmp_pd_mask(split.norm2(sq), lim2, _CMP_GT_OQ);
-      if (active) moved_active |= _mm512_cmp_pd_mask(split.norm2(sqa), lim2a, _CMP_GT_OQ);
+      if (active) {
+        const __m512d n2 = split.norm2(sqa);
+        moved_active |= _mm512_cmp_pd_mask(n2, lim2a, _CMP_GT_OQ);
+        if (d2_active) d2max = _mm512_max_pd(n2, d2max);
+      }
     }
   }
-  return (moved ? 1 : 0) | (moved_active ? 2 : 0) | scalar_grains(a, drift, i, i1);
+  if (d2_active && drift && active) *d2_active = std::max(*d2_active, _mm512_reduce_max_pd(d2max));
+  return (moved ? 1 : 0) | (moved_active ? 2 : 0) | scalar_grains(a, drift, i, i1, d2_active);
 }
 
 // One KE block [i0, i1), i0 a multiple of 8: lane l of the accumulator vectors is lane l of KeLanes.
-double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
+double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double* u2_next) {
   const Kick kick(a);
+  // The next drift's velocity, component by component: its largest square × 3 bounds its largest |u|².
+  __m512d u2max = _mm512_setzero_pd();
+  const double* const force = reinterpret_cast<const double*>(a.force);
   const __m512d half_m = _mm512_set1_pd(0.5 * units::mass), half_i = _mm512_set1_pd(0.5 * units::inertia);
   const Deinterleave split;
   __m512d acc_t = _mm512_setzero_pd(), acc_w = _mm512_setzero_pd();
@@ -261,6 +271,14 @@ double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
       const std::size_t e = 3 * i + 8 * q;
       const __m512d v = kick.velocity(e, q);
       sv[q] = _mm512_mul_pd(v, v);
+      if (u2_next) {
+        const __m512d f = _mm512_loadu_pd(force + e);
+        const __m512d u =
+            _mm512_sub_pd(_mm512_add_pd(v, _mm512_mul_pd(kick.h, _mm512_mul_pd(kick.inv_m, f))), kick.gz[q]);
+        const __m512d u2 = _mm512_mul_pd(u, u);
+        // max_pd returns its second operand when either is NaN: u2 first, so a NaN velocity reaches the bound.
+        u2max = _mm512_max_pd(u2max, u2);
+      }
       if (a.omega) {
         const __m512d w = kick.spin(e);
         sw[q] = _mm512_mul_pd(w, w);
@@ -272,7 +290,8 @@ double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1) {
   KeLanes lanes;
   _mm512_storeu_pd(lanes.t, acc_t);
   _mm512_storeu_pd(lanes.w, acc_w);
-  scalar_kick_ke(a, i, i1, lanes);  // the rest (i is a multiple of 8, so the lanes line up)
+  if (u2_next) *u2_next = std::max(*u2_next, 3.0 * _mm512_reduce_max_pd(u2max));
+  scalar_kick_ke(a, i, i1, lanes, u2_next);  // the rest (i is a multiple of 8, so the lanes line up)
   return lanes.sum();
 }
 }  // namespace

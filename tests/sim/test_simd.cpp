@@ -463,6 +463,72 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
   }
 }
 
+// The whole-step pipeline (SimOptions::pipeline_min; integrator.cpp, pipelined_step) against the three passes it
+// replaces: a pile of 16 × 16 × 12 = 3072 grains, sorted, without the audit, frictional and frictionless, with the
+// default kernel and the scalar one, on 1 and 2 threads. Everything the trajectory consists of must be bitwise
+// equal after every step (read through the const state(), which leaves the pipeline's bound alone), a quarter of the
+// steps at least must have run pipelined, and the active list must have been rebuilt in between (unpipelined steps,
+// after which the pipeline resumes).
+struct PipeCase {
+  double mu;
+  PairKernel kernel;
+  int threads;
+};
+class Pipeline : public testing::TestWithParam<PipeCase> {};
+
+TEST_P(Pipeline, BitwiseEqualToTheThreePasses) {
+  const PipeCase c = GetParam();
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(c.threads);
+  Scene sc = pile_scene(c.mu, 16, 12);
+  sc.energy_audit = false;
+  validate(sc);
+  const SimOptions three{.sort_min = 0, .pair_kernel = c.kernel, .pipeline_min = 1 << 30};
+  const SimOptions piped{.sort_min = 0, .pair_kernel = c.kernel, .pipeline_min = 0};
+  auto ref_owner = make_simulation(sc, dense_pile(sc), three);
+  auto sim_owner = make_simulation(sc, dense_pile(sc), piped);
+  const Simulation &ref = *ref_owner, &sim = *sim_owner;
+  const int steps = 400;
+  for (int step = 0; step < steps; ++step) {
+    ref_owner->step();
+    sim_owner->step();
+    const State &a = ref.state(), &b = sim.state();
+    EXPECT_TRUE(same_bits(a.pos, b.pos)) << "positions, step " << a.step;
+    EXPECT_TRUE(same_bits(a.vel, b.vel)) << "velocities, step " << a.step;
+    EXPECT_TRUE(same_bits(a.omega, b.omega)) << "spins, step " << a.step;
+    EXPECT_TRUE(same_bits(a.id, b.id)) << "storage order, step " << a.step;
+    EXPECT_TRUE(same_bits(a.history.xi, b.history.xi)) << "history, step " << a.step;
+    EXPECT_TRUE(same_bits(ref.kinetic_energy(), sim.kinetic_energy())) << "step " << a.step;
+    EXPECT_EQ(ref.contact_count(), sim.contact_count()) << "step " << a.step;
+    EXPECT_TRUE(same_bits(ref.max_overlap(), sim.max_overlap())) << "step " << a.step;
+    if (step % 50 == 49) {
+      const std::vector<Contact> ca = ref.contacts(), cb = sim.contacts();
+      EXPECT_TRUE(same_bits(ca, cb)) << "contacts, step " << a.step;
+    }
+    if (testing::Test::HasFailure()) break;  // report the first step that differs
+  }
+  omp_set_num_threads(threads_before);
+  EXPECT_EQ(ref.timing().pipelined_steps, 0);
+  // The frictionless pile rebuilds its active list every ~3 steps here (its grains are fast): about half its steps
+  // can be pipelined; the frictional pile about 70%.
+  EXPECT_GT(sim.timing().pipelined_steps, steps / 4) << "many steps ran pipelined";
+  EXPECT_GE(sim.timing().active_builds, 3) << "the active list was rebuilt during the run";
+  std::printf("%s, mu = %g, %d thread(s): %lld of %d steps pipelined, %lld active-list builds\n", sim.pair_kernel(),
+              c.mu, c.threads, static_cast<long long>(sim.timing().pipelined_steps), steps,
+              static_cast<long long>(sim.timing().active_builds));
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, Pipeline,
+                         testing::Values(PipeCase{0.5, PairKernel::automatic, 1},
+                                         PipeCase{0.0, PairKernel::automatic, 1}, PipeCase{0.5, PairKernel::scalar, 1},
+                                         PipeCase{0.0, PairKernel::scalar, 1}, PipeCase{0.5, PairKernel::automatic, 2},
+                                         PipeCase{0.0, PairKernel::automatic, 2}),
+                         [](const testing::TestParamInfo<PipeCase>& i) {
+                           return std::string(i.param.mu > 0 ? "Frictional" : "Frictionless") +
+                                  (i.param.kernel == PairKernel::scalar ? "Scalar" : "Widest") +
+                                  std::to_string(i.param.threads) + "Threads";
+                         });
+
 // Without the audit the observations carry no residual (NaN; the output omits the dataset) and the scene says so
 // in its canonical text; the default scene's text has no such line, so its SHA-256 (the run identity) is the one it
 // had before the key existed.

@@ -19,6 +19,15 @@
 //                  its time then counts as forces in StepTiming.)
 //   6. step ← step + 1, t ← step·δt
 //
+// Pipelined steps (no audit, N ≥ SimOptions::pipeline_min, grains sorted, no hot grains): when the last step's
+// figures bound every grain's displacement from its active-list reference after this step's drift below
+// active_skin/2 (largest |x − x_active| + δt × largest |v + (δt/2)(F/m − g ẑ)|, with a rounding margin), step 3
+// can build nothing, and steps 1–2, 4 and 5 run as one sweep over blocks of 256 grains in storage order: drift the
+// grains the block's pairs reach, compute its pairs (i < j, so a block's pairs are then all done), gather and kick
+// it. Each grain and each pair gets the same operations on the same values as in the three passes, so the same
+// bits whatever the thread count (tests/sim/test_simd.cpp, Pipeline); the drift's own rebuild tests still run and
+// must come out false (std::logic_error otherwise). What holds after the step is the same.
+//
 // After step(): positions, velocities, spins, forces and Δs_t all belong to time t; the forces are those of
 // step 4 (evaluated with half-step velocities). Before the first step, forces are evaluated once at t = 0
 // without a history increment (LAMMPS "setup"). What the integrator carries from one step to the next
@@ -95,6 +104,8 @@ struct StepTiming {
   std::int64_t steps = 0;
   std::int64_t active_builds = 0;     // builds of the active list (no-audit variant; integrator.cpp)
   std::int64_t nl_tests_skipped = 0;  // steps whose neighbour-list test the active list's bound made unnecessary
+  std::int64_t pipelined_steps = 0;   // steps run as one pipelined sweep (no-audit variant; integrator.cpp), timed
+                                      // wholly as forces
 };
 
 struct Energies {
@@ -158,6 +169,10 @@ struct SimOptions {
   // (a relaxing pile's few bouncing grains would otherwise rebuild it every few steps); none when more than 1/16 of
   // the grains are that fast (a falling gas). 0: no hot grains. Speed only, like active_skin.
   double active_hot_steps = 40;
+  // Without the audit, piles of at least this many grains (sorted: sort_min) run each step for which no list is due
+  // as one pipelined sweep over the grains instead of three passes (integrator.cpp, pipelined_step). Speed only:
+  // the trajectory is bitwise the same for any value.
+  std::int64_t pipeline_min = 8192;
 };
 // `carry` (from a checkpoint) restores the forces and list reference positions instead of evaluating
 // forces afresh; positions are then not re-wrapped.
