@@ -26,6 +26,10 @@ PLAN_DIR := $(RUNS)/plan/$(PROFILE)
 include $(PLAN_DIR)/plan.mk
 
 .DELETE_ON_ERROR:
+# A run's out.h5 is whole or absent (settle writes it under a temporary name and renames it into place), so make
+# must never delete it: not when a post-step fails, not when make is killed in the instant between settle's rename
+# and the end of the rule (it would delete a finished run, hours of work on a cluster).
+.PRECIOUS: $(PLAN_RUNS)
 .SUFFIXES:
 .PHONY: results tables figures report convergence
 

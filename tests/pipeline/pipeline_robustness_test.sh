@@ -14,6 +14,7 @@
 #       figure ids); a refused profile writes no scene.toml
 #   D13 sweep.sh submit: THREADS=abc refused before sbatch, a non-numeric job id is not appended to sweep.jobs
 #   D17 bootstrap.sh without dpkg-query, or not root without sudo: one message naming the tool, apt-get not run
+#   D18 make killed right after settle renamed its finished out.h5 into place keeps it (.PRECIOUS)
 set -uo pipefail
 src=$(cd "${1:?usage: pipeline_robustness_test.sh SOURCE_DIR}" && pwd)
 unset MAKEFLAGS MFLAGS MAKELEVEL THREADS NICE CHECKPOINT_EVERY LOCAL_RUNS SIGNAL_LEAD THROTTLE SLURM_TIME
@@ -42,6 +43,8 @@ while [ $# -gt 0 ]; do case $1 in -o) out=$2; shift ;; --threads) threads=$2; sh
 [[ $threads =~ ^[0-9]+$ ]] && [ "$threads" -ge 1 ] || { echo "settle: --threads: $threads not in [1, 1024]" >&2; exit 2; }
 echo "settle: done" >&2
 echo run >"$out.tmp.$$" && mv "$out.tmp.$$" "$out"
+[ -n "${SETTLE_SLOW:-}" ] && sleep "$SETTLE_SLOW"   # D18: the instant between the rename and the exit
+exit 0
 SH
 cat >"$B/h5tool" <<SH
 #!/bin/sh
@@ -202,6 +205,21 @@ check "D3 make after the failure: no settle rerun" hasnt "$tmp/make.out" "thread
 rm -f "$(find "$R" -name run.json | head -n 1)"
 mk results; rc=$?
 check "D3 make remakes a deleted run.json ($rc)" [ "$(find "$R" -name run.json | wc -l)" -eq 2 ]
+
+# D18: make killed (SIGTERM, as by a scheduler or `kill`) after settle has renamed a finished out.h5 into place but
+# before the rule ends: make must not delete it (it is whole: settle writes it under a temporary name).
+find "$R" \( -name out.h5 -o -name run.json -o -name observables.dat -o -name 'log*' \) -delete
+(cd "$root" && SETTLE_SLOW=3 exec make --no-print-directory -f pipeline/stage2.mk PROFILE=t BIN="$B" RUNS="$R" -j1 \
+  results) >"$tmp/make.out" 2>&1 &
+mpid=$!
+for _ in $(seq 100); do [ -n "$(find "$R" -name out.h5)" ] && break; sleep 0.1; done
+kill -TERM $mpid
+wait $mpid; rc=$?
+check "D18 make killed after settle's rename: make failed ($rc)" [ $rc -ne 0 ]
+check "D18 make killed after settle's rename: the finished out.h5 kept" [ "$(find "$R" -name out.h5 | wc -l)" -eq 1 ]
+check "D18 make killed after settle's rename: make did not delete it" hasnt "$tmp/make.out" "Deleting file"
+mk results; rc=$?
+check "D18 make after the kill: exit 0, both runs there ($rc)" [ $rc -eq 0 -a "$(find "$R" -name out.h5 | wc -l)" -eq 2 ]
 
 # ---------------------------------------------------------------------------------------------- D13 sweep.sh submit
 sub() { (cd "$root" && env RUNS="$R" SBATCH="$B/sbatch" "$@" bash pipeline/slurm/sweep.sh submit t) >"$tmp/sub.out" 2>&1; }
