@@ -24,6 +24,11 @@
 #                    n_bulk, step, block) from runs/<sha>/series.json (`measure --series`), measurable frames
 #                    only; `block` is the index of the point's block in S.conv.dat (same colour in the figure)
 #   convergence.dat, convergence_bulk.dat   copies of S.conv.dat, S.conv_bulk.dat of the convergence series
+# Units: the reduced units of the simulation (d = m = g = 1; README "Units"). x is in the unit of the swept key
+# (contact.kn: m g/d; contact.mu and packing.phi_initial: none); r in d; time in sqrt(d/g); KE in m g d per grain;
+# wall_s and cpu_s in seconds of wall time (cpu_s = wall_s x threads). z, phi, g, P, zeta, F_t/F_n, alpha, alpha_n,
+# chi2_dof, the Eq. 9 constants A, B, C and n_bulk, n_runs, steps are numbers without unit; Eq. 7's prefactor a is
+# in (m g/d)^alpha_n (z - z_inf = a k_n^-alpha_n).
 set -euo pipefail
 set -f
 PROFILE=${1:?usage: tables.sh PROFILE}

@@ -465,14 +465,15 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
 
 // The whole-step pipeline (SimOptions::pipeline_min; integrator.cpp, pipelined_step) against the three passes it
 // replaces: a pile of 16 × 16 × 12 = 3072 grains, sorted, without the audit, frictional and frictionless, with the
-// default kernel and the scalar one, on 1 and 2 threads. Everything the trajectory consists of must be bitwise
-// equal after every step (read through the const state(), which leaves the pipeline's bound alone), a quarter of the
-// steps at least must have run pipelined, and the active list must have been rebuilt in between (unpipelined steps,
-// after which the pipeline resumes).
+// default kernel and the scalar one, on 1 and 2 threads, and the Hertz law (scalar pair loop, SIMD grain loops).
+// Everything the trajectory consists of must be bitwise equal after every step (read through the const state(), which
+// leaves the pipeline's bound alone), a quarter of the steps at least must have run pipelined, and the active list must
+// have been rebuilt in between (unpipelined steps, after which the pipeline resumes).
 struct PipeCase {
   double mu;
   PairKernel kernel;
   int threads;
+  LawKind law = LawKind::hooke;
 };
 class Pipeline : public testing::TestWithParam<PipeCase> {};
 
@@ -482,6 +483,11 @@ TEST_P(Pipeline, BitwiseEqualToTheThreePasses) {
   omp_set_num_threads(c.threads);
   Scene sc = pile_scene(c.mu, 16, 12);
   sc.energy_audit = false;
+  sc.law = c.law;
+  if (c.law == LawKind::hertz) {  // Hertz needs γ_n (README, contact.gamma_n); about ε = 0.88's value for Hooke
+    sc.gamma_n = 50.0;
+    sc.restitution.reset();
+  }
   validate(sc);
   const SimOptions three{.sort_min = 0, .pair_kernel = c.kernel, .pipeline_min = 1 << 30};
   const SimOptions piped{.sort_min = 0, .pair_kernel = c.kernel, .pipeline_min = 0};
@@ -522,9 +528,11 @@ INSTANTIATE_TEST_SUITE_P(Variants, Pipeline,
                          testing::Values(PipeCase{0.5, PairKernel::automatic, 1},
                                          PipeCase{0.0, PairKernel::automatic, 1}, PipeCase{0.5, PairKernel::scalar, 1},
                                          PipeCase{0.0, PairKernel::scalar, 1}, PipeCase{0.5, PairKernel::automatic, 2},
-                                         PipeCase{0.0, PairKernel::automatic, 2}),
+                                         PipeCase{0.0, PairKernel::automatic, 2},
+                                         PipeCase{0.5, PairKernel::automatic, 1, LawKind::hertz}),
                          [](const testing::TestParamInfo<PipeCase>& i) {
-                           return std::string(i.param.mu > 0 ? "Frictional" : "Frictionless") +
+                           return std::string(i.param.law == LawKind::hertz ? "Hertz" : "") +
+                                  (i.param.mu > 0 ? "Frictional" : "Frictionless") +
                                   (i.param.kernel == PairKernel::scalar ? "Scalar" : "Widest") +
                                   std::to_string(i.param.threads) + "Threads";
                          });
