@@ -590,6 +590,10 @@ class SimulationImpl final : public Simulation {
         r.head = r.b0 == 0 ? g0 : std::max<std::size_t>(g0, drift_need_[r.b0 - 1]);
         if (r.head > g1) return;  // an earlier range's partners reach past this one
       }
+      pipe_deferred_.clear();
+      for (const PipeRange& r : pipe_ranges_)
+        for (std::size_t c = r.b0; c < r.b1; ++c)
+          if (gather_low_[c] < r.b0 * kGatherBlock) pipe_deferred_.push_back(c);
       pipe_ready_ = true;
     }
   }
@@ -665,10 +669,9 @@ class SimulationImpl final : public Simulation {
         contacts += ps.contacts;
         max_overlap = std::max(max_overlap, ps.max_overlap);
 #pragma omp barrier
-        // Phase 3: the blocks with partners in earlier ranges, whose pairs are all done now.
-        for (std::size_t t = t0; t < nt; t += stride)
-          for (std::size_t b = pipe_ranges_[t].b0; b < pipe_ranges_[t].b1; ++b)
-            if (gather_low_[b] < pipe_ranges_[t].b0 * kGatherBlock) gather_kick(b);
+        // Phase 3: the blocks with partners in earlier ranges, whose pairs are all done now, dealt to the threads in
+        // turn (they would otherwise all fall to the ranges after the first).
+        for (std::size_t k = t0; k < pipe_deferred_.size(); k += stride) gather_kick(pipe_deferred_[k]);
       }
       // The bound proved that no list is due; the drift's own tests must agree.
       if (moved != 0) throw std::logic_error("pipelined step: a list became due against the displacement bound");
@@ -936,6 +939,7 @@ class SimulationImpl final : public Simulation {
   std::vector<std::uint32_t> act_row_;                  // [n + 1]: first active-list position of row i
   std::vector<std::uint32_t> drift_need_, gather_low_;  // per gather block (build_pipeline)
   std::vector<PipeRange> pipe_ranges_;                  // one per thread
+  std::vector<std::size_t> pipe_deferred_;              // the blocks of phase 3 (pipelined_step), in order
   // After each step: the largest |x − x_active|² and the largest speed² the coming drift will have; NaN: unknown.
   double bound_d2_ = NAN, bound_u2_ = NAN;
   GrainArray force_ = grain_array(grain_slot::force), torque_ = grain_array(grain_slot::torque);
