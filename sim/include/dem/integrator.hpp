@@ -22,11 +22,12 @@
 // Pipelined steps (no audit, N ≥ SimOptions::pipeline_min, grains sorted, no hot grains): when the last step's
 // figures bound every grain's displacement from its active-list reference after this step's drift below
 // active_skin/2 (largest |x − x_active| + δt × largest |v + (δt/2)(F/m − g ẑ)|, with a rounding margin), step 3
-// can build nothing, and steps 1–2, 4 and 5 run as one sweep over blocks of 256 grains in storage order: drift the
-// grains the block's pairs reach, compute its pairs (i < j, so a block's pairs are then all done), gather and kick
-// it. Each grain and each pair gets the same operations on the same values as in the three passes, so the same
-// bits whatever the thread count (tests/sim/test_simd.cpp, Pipeline); the drift's own rebuild tests still run and
-// must come out false (std::logic_error otherwise). What holds after the step is the same.
+// can build nothing, and steps 1–2, 4 and 5 run as one sweep in storage order over stages of four 256-grain blocks:
+// drift the grains the stage's pairs reach, compute its pairs (i < j, so its blocks' pairs are then all done), gather
+// and kick its blocks (on 2 threads: two ranges, and the blocks with partners in the other range after a barrier). Each
+// grain and each pair gets the same operations on the same values as in the three passes, so the same bits whatever the
+// thread count (tests/sim/test_simd.cpp, Pipeline); the drift's own rebuild tests still run and must come out false
+// (std::logic_error otherwise). What holds after the step is the same.
 //
 // After step(): positions, velocities, spins, forces and Δs_t all belong to time t; the forces are those of
 // step 4 (evaluated with half-step velocities). Before the first step, forces are evaluated once at t = 0
