@@ -335,9 +335,8 @@ struct KeLanes {
 // Step 5 and the kinetic energy in one pass, over grains [i0, i1) of one KE block (i0 a multiple of 8): the half
 // kick of scalar_grains (drift = false), each grain's terms after its kick added to `acc`. The AVX-512 version
 // (kick_ke_kernel) does 8 grains at a time, lane for lane the same, and returns acc.sum().
-// With `u2_next`, *u2_next is raised to at least the largest |v + (δt/2)(F/m) − (δt/2) g ẑ|² after the kick: the
-// speed² of the next step's drift (the integrator's displacement bound; the AVX-512 version bounds it by 3 × the
-// largest component², which is enough for a bound).
+// With `u2_next`, *u2_next is raised to the largest |v + (δt/2)(F/m) − (δt/2) g ẑ|² after the kick: the speed² of
+// the next step's drift (the integrator's displacement bound; the AVX-512 version computes the same).
 inline void scalar_kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, KeLanes& acc,
                            double* u2_next = nullptr) {
   double u2max = u2_next ? *u2_next : 0.0;

@@ -258,7 +258,9 @@ int grains(const GrainArgs& a, bool drift, std::size_t i0, std::size_t i1, doubl
 // One KE block [i0, i1), i0 a multiple of 8: lane l of the accumulator vectors is lane l of KeLanes.
 double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double* u2_next) {
   const Kick kick(a);
-  // The next drift's velocity, component by component: its largest square × 3 bounds its largest |u|².
+  // The next drift's velocity u = v + (δt/2)(F/m) − (δt/2) g ẑ of each grain, and the largest |u|² (as the scalar
+  // code: x² + y² + z² after de-interleaving). A NaN is passed over (max_pd returns its second operand then); a NaN
+  // state makes no list due on either path, and the run's guard stops it.
   __m512d u2max = _mm512_setzero_pd();
   const double* const force = reinterpret_cast<const double*>(a.force);
   const __m512d half_m = _mm512_set1_pd(0.5 * units::mass), half_i = _mm512_set1_pd(0.5 * units::inertia);
@@ -266,7 +268,7 @@ double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double* u2_ne
   __m512d acc_t = _mm512_setzero_pd(), acc_w = _mm512_setzero_pd();
   std::size_t i = i0;
   for (; i + 8 <= i1; i += 8) {
-    __m512d sv[3], sw[3];
+    __m512d sv[3], sw[3], su[3];
     for (int q = 0; q < 3; ++q) {
       const std::size_t e = 3 * i + 8 * q;
       const __m512d v = kick.velocity(e, q);
@@ -275,9 +277,7 @@ double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double* u2_ne
         const __m512d f = _mm512_loadu_pd(force + e);
         const __m512d u =
             _mm512_sub_pd(_mm512_add_pd(v, _mm512_mul_pd(kick.h, _mm512_mul_pd(kick.inv_m, f))), kick.gz[q]);
-        const __m512d u2 = _mm512_mul_pd(u, u);
-        // max_pd returns its second operand when either is NaN: u2 first, so a NaN velocity reaches the bound.
-        u2max = _mm512_max_pd(u2max, u2);
+        su[q] = _mm512_mul_pd(u, u);
       }
       if (a.omega) {
         const __m512d w = kick.spin(e);
@@ -285,12 +285,13 @@ double kick_ke(const GrainArgs& a, std::size_t i0, std::size_t i1, double* u2_ne
       }
     }
     acc_t = _mm512_add_pd(acc_t, _mm512_mul_pd(half_m, split.norm2(sv)));
+    if (u2_next) u2max = _mm512_max_pd(split.norm2(su), u2max);
     if (a.omega) acc_w = _mm512_add_pd(acc_w, _mm512_mul_pd(half_i, split.norm2(sw)));
   }
   KeLanes lanes;
   _mm512_storeu_pd(lanes.t, acc_t);
   _mm512_storeu_pd(lanes.w, acc_w);
-  if (u2_next) *u2_next = std::max(*u2_next, 3.0 * _mm512_reduce_max_pd(u2max));
+  if (u2_next) *u2_next = std::max(*u2_next, _mm512_reduce_max_pd(u2max));
   scalar_kick_ke(a, i, i1, lanes, u2_next);  // the rest (i is a multiple of 8, so the lanes line up)
   return lanes.sum();
 }

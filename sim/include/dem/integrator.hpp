@@ -123,7 +123,9 @@ class Simulation {
   virtual ~Simulation() = default;
   virtual void step() = 0;
   // For editing the state: edits belong between this call and the next step() (the integrator re-reads what it
-  // caches: the active list's Δs_t and displacement bound). The const overload is for reading.
+  // caches: the active list's Δs_t and displacement bounds). An edit through a State& kept from an earlier call
+  // bypasses that: it can leave a list stale, and a pipelined step then throws std::logic_error (its bound no
+  // longer holds) with the step half done. The const overload is for reading.
   virtual State& state() = 0;
   virtual const State& state() const = 0;
   virtual double kinetic_energy() const = 0;  // mean per grain (trans. + rot.), after the last step
