@@ -862,7 +862,16 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         << " x with GOMP_SPINCOUNT=1000, " << fmt("%.2f", n2 / n1)
         << " x without the energy audit (goal >= 1.8): " << (n2 / n1 >= 1.8 ? "met" : "NOT met")
         << " without the audit (the variant the figure profiles run), " << (o2 / o1 >= 1.8 ? "met" : "NOT met")
-        << " with it\n";
+        << " with it; per repetition without the audit (2 threads against that repetition's 1 thread):";
+      {
+        // Single repetitions of a 2-thread run swing by up to ±30% on a shared 2-core machine: the spread says how
+        // far the median ratio can be trusted.
+        const auto& one = r.ours1n.count("pss") ? r.ours1n.at("pss") : std::vector<double>{};
+        const auto& two = r.ours2n.count("pss") ? r.ours2n.at("pss") : std::vector<double>{};
+        for (std::size_t k = 0; k < std::min(one.size(), two.size()); ++k)
+          g << (k ? ", " : " ") << fmt("%.2f", two[k] / one[k]);
+      }
+      g << "\n";
       // The figure profiles run without the audit (pipeline/profiles/*.profile), so the paper run's rate is the
       // best of all variants.
       const double best = std::max({o1, o2, o2s, n1, n2});
