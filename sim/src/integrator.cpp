@@ -541,21 +541,20 @@ class SimulationImpl final : public Simulation {
       // grain loops: there this schedule's cost is not repaid (bench dilute20k, 1 thread: 10% slower with it).
       if (na < n_) return;
       const auto nn = static_cast<std::uint32_t>(n_);
-      act_row_.assign(n_ + 1, 0);
+      block_pairs_.assign(nb + 1, 0);
       for (std::size_t p = 0; p < na; ++p) {
         if (p > 0 && active_i_[p] < active_i_[p - 1]) return;           // not in row order
         if (active_j_[p] < nn && active_j_[p] <= active_i_[p]) return;  // not a half list
-        ++act_row_[active_i_[p] + 1];
+        ++block_pairs_[active_i_[p] / kGatherBlock + 1];
       }
-      for (std::size_t i = 0; i < n_; ++i) act_row_[i + 1] += act_row_[i];
+      for (std::size_t b = 0; b < nb; ++b) block_pairs_[b + 1] += block_pairs_[b];
       drift_need_.assign(nb, 0);
       gather_low_.assign(nb, 0);
       std::uint32_t run = 0;
       for (std::size_t b = 0; b < nb; ++b) {
         const auto g0 = static_cast<std::uint32_t>(b * kGatherBlock);
-        const auto g1 = static_cast<std::uint32_t>(std::min(n_, (b + 1) * kGatherBlock));
-        run = std::max(run, g1);
-        for (std::uint32_t p = act_row_[g0]; p < act_row_[g1]; ++p)
+        run = std::max(run, static_cast<std::uint32_t>(std::min(n_, (b + 1) * kGatherBlock)));
+        for (std::uint32_t p = block_pairs_[b]; p < block_pairs_[b + 1]; ++p)
           if (active_j_[p] < nn) run = std::max(run, active_j_[p] + 1);
         drift_need_[b] = run;
         gather_low_[b] = g0;
@@ -568,10 +567,13 @@ class SimulationImpl final : public Simulation {
       }
       const std::size_t nt = par_ ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
       if (nb < 2 * nt) return;
+      // A block's work: its rows' pairs and its grains.
+      auto cost = [&](std::size_t b) {
+        return static_cast<double>(block_pairs_[b + 1] - block_pairs_[b]) +
+               static_cast<double>(std::min(n_, (b + 1) * kGatherBlock) - b * kGatherBlock);
+      };
       double total = 0;
-      for (std::size_t b = 0; b < nb; ++b)
-        total += static_cast<double>(act_row_[std::min(n_, (b + 1) * kGatherBlock)] - act_row_[b * kGatherBlock]) +
-                 static_cast<double>(std::min(n_, (b + 1) * kGatherBlock) - b * kGatherBlock);
+      for (std::size_t b = 0; b < nb; ++b) total += cost(b);
       pipe_ranges_.assign(nt, PipeRange{});
       std::size_t b = 0;
       double acc = 0;
@@ -579,11 +581,7 @@ class SimulationImpl final : public Simulation {
         PipeRange& r = pipe_ranges_[t];
         r.b0 = b;
         const double goal = total * static_cast<double>(t + 1) / static_cast<double>(nt);
-        while (b < nb && (t + 1 == nt || acc < goal)) {
-          acc += static_cast<double>(act_row_[std::min(n_, (b + 1) * kGatherBlock)] - act_row_[b * kGatherBlock]) +
-                 static_cast<double>(std::min(n_, (b + 1) * kGatherBlock) - b * kGatherBlock);
-          ++b;
-        }
+        while (b < nb && (t + 1 == nt || acc < goal)) acc += cost(b++);
         r.b1 = b;
         if (r.b1 <= r.b0) return;
         const std::size_t g0 = r.b0 * kGatherBlock, g1 = std::min(n_, r.b1 * kGatherBlock);
@@ -599,9 +597,10 @@ class SimulationImpl final : public Simulation {
   }
 
   // Steps 1–5 of one step without the audit, as a sweep over the gather blocks instead of three passes over all
-  // grains (step(); the caller has checked bound_allows_pipeline, so no list is due). Per thread, over its range of
-  // blocks b in order: drift (steps 1–2) the grains up to drift_need_[b], compute the pairs of rows b (step 4),
-  // then gather and kick block b (step 5), whose pairs are all done then (i < j). Every grain is drifted before
+  // grains (step(); the caller has checked bound_allows_pipeline, so no list is due). Per thread, over its range in
+  // stages of kPipeBlocks blocks: drift (steps 1–2) the grains up to drift_need_ of the stage's last block, compute
+  // the pairs of the stage's rows (step 4), then gather and kick its blocks (step 5), whose pairs are all done then
+  // (i < j). Every grain is drifted before
   // any pair reads it, and gathered and kicked only after the last pair that reads its velocity, so each quantity
   // is computed from the same values by the same operations as in the three passes: the same bits, at any thread
   // count. With T threads: phase 1, each range drifts its head zone (the partners of earlier ranges' rows);
@@ -658,7 +657,7 @@ class SimulationImpl final : public Simulation {
             const std::size_t need = std::min<std::size_t>(drift_need_[be - 1], g1);
             drift(drifted, need);
             drifted = std::max(drifted, need);
-            const std::size_t k0 = act_row_[b * kGatherBlock], k1 = act_row_[std::min(n_, be * kGatherBlock)];
+            const std::size_t k0 = block_pairs_[b], k1 = block_pairs_[be];
             const std::size_t k = kernel ? kernel(args, k0, k1, ps) : k0;
             pairs::scalar_pairs<Frictional, L, Audit>(args, k, k1, ps);
             // Every pair of a block's grains is in its rows or earlier ones (i < j): all done now.
@@ -934,9 +933,9 @@ class SimulationImpl final : public Simulation {
   struct PipeRange {
     std::size_t b0 = 0, b1 = 0, head = 0;  // gather blocks [b0, b1), head zone [b0·kGatherBlock, head)
   };
-  std::int64_t pipeline_min_ = 8192;                    // SimOptions::pipeline_min
-  bool pipe_ready_ = false;                             // the schedule below is that of the current active list
-  std::vector<std::uint32_t> act_row_;                  // [n + 1]: first active-list position of row i
+  std::int64_t pipeline_min_ = 8192;        // SimOptions::pipeline_min
+  bool pipe_ready_ = false;                 // the schedule below is that of the current active list
+  std::vector<std::uint32_t> block_pairs_;  // [nb + 1]: first active-list position of each gather block's rows
   std::vector<std::uint32_t> drift_need_, gather_low_;  // per gather block (build_pipeline)
   std::vector<PipeRange> pipe_ranges_;                  // one per thread
   std::vector<std::size_t> pipe_deferred_;              // the blocks of phase 3 (pipelined_step), in order
