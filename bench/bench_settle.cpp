@@ -514,10 +514,9 @@ struct ChildResult {
   long rss_kb = 0;  // largest process of the child tree
 };
 
-// `cpu` >= 0: the child (and what it starts) runs on that CPU only.
-ChildResult run_child(const std::vector<std::string>& argv, const std::string& log,
-                      const std::vector<std::pair<std::string, std::string>>& env = {}, int cpu = -1) {
-  ChildResult r;
+// `cpu` >= 0: the child (and what it starts) runs on that CPU only. Its output goes to `log`.
+pid_t start_child(const std::vector<std::string>& argv, const std::string& log,
+                  const std::vector<std::pair<std::string, std::string>>& env, int cpu) {
   const pid_t pid = fork();
   if (pid == 0) {
     if (cpu >= 0) {
@@ -540,9 +539,14 @@ ChildResult run_child(const std::vector<std::string>& argv, const std::string& l
     std::perror("execvp");
     _exit(127);
   }
+  return pid;
+}
+
+ChildResult finish_child(pid_t pid, const std::string& log) {
+  ChildResult r;
   int status = 0;
   rusage ru{};
-  wait4(pid, &status, 0, &ru);
+  if (pid < 0 || wait4(pid, &status, 0, &ru) != pid) return r;
   r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.rss_kb = ru.ru_maxrss;
   std::ifstream in(log);
@@ -550,6 +554,11 @@ ChildResult run_child(const std::vector<std::string>& argv, const std::string& l
   ss << in.rdbuf();
   r.out = ss.str();
   return r;
+}
+
+ChildResult run_child(const std::vector<std::string>& argv, const std::string& log,
+                      const std::vector<std::pair<std::string, std::string>>& env = {}, int cpu = -1) {
+  return finish_child(start_child(argv, log, env, cpu), log);
 }
 
 std::map<std::string, double> parse_kv(const std::string& out) {
@@ -642,6 +651,9 @@ struct Row {
   Spec spec;
   std::map<std::string, std::vector<double>> ours1, ours2, ours2s;  // key -> samples (2s: GOMP_SPINCOUNT=1000)
   std::map<std::string, std::vector<double>> ours1n, ours2n;        // the same without the energy audit
+  // dense20k only: two 1-thread runs without the audit at once, one on each of the first two CPUs; "pss" is their
+  // sum, the most two independent threads get from this machine at that moment (the 1 -> 2 goal's ceiling).
+  std::map<std::string, std::vector<double>> pair1n;
   std::map<std::string, std::vector<double>> lmp1, lmp2;
   long rss_ours1 = 0, rss_ours2 = 0, rss_ours2s = 0, rss_ours1n = 0, rss_ours2n = 0, rss_lmp1 = 0, rss_lmp2 = 0;
   std::string load_before, load_after;
@@ -725,6 +737,34 @@ int driver(const std::string& self, const std::string& work, int reps, const std
                      : audit ? "          "
                              : " no audit ",
                      rep + 1, kv["pss"]);
+      }
+      if (sp.name == "dense20k" && cpus.size() >= 2) {
+        // The machine's ceiling for the 1 -> 2 goal: two independent 1-thread runs at once (no shared data, no
+        // barriers), one pinned to each CPU. Their summed rate over one run's alone says what the two CPUs give
+        // together now (memory bandwidth, a host taking time from a vCPU), so the 2-thread ratio can be read against it.
+        std::vector<std::string> args = {self, "--run", file, "--threads", "1", "--steps", std::to_string(row.steps),
+                                         "--max-wall", std::to_string(max_wall), "--no-audit"};
+        pid_t pid[2];
+        std::string log[2];
+        for (int c = 0; c < 2; ++c) {
+          log[c] = work + "/logs/" + sp.name + "_pair" + std::to_string(c) + "_" + std::to_string(rep) + ".log";
+          pid[c] = start_child(args, log[c], {}, cpus[static_cast<std::size_t>(c)]);
+        }
+        double sum = 0;
+        bool ok = true;
+        for (int c = 0; c < 2; ++c) {
+          const auto r = finish_child(pid[c], log[c]);
+          auto kv = parse_kv(r.out);
+          if (r.rc != 0 || !kv.count("pss")) {
+            std::fprintf(stderr, "bench: our run failed (rc %d), see %s\n", r.rc, log[c].c_str());
+            ok = false;
+          }
+          sum += kv["pss"];
+        }
+        if (!ok) return 1;
+        row.pair1n["pss"].push_back(sum);
+        std::fprintf(stderr, "bench: %-10s ours   2 x 1 thread at once, no audit rep %d: %.3e particle-steps/s\n",
+                     sp.name.c_str(), rep + 1, sum);
       }
       if (!lammps) continue;
       for (int p : {1, 2}) {
@@ -872,6 +912,18 @@ int driver(const std::string& self, const std::string& work, int reps, const std
           g << (k ? ", " : " ") << fmt("%.2f", two[k] / one[k]);
       }
       g << "\n";
+      if (r.pair1n.count("pss")) {
+        const auto& one = r.ours1n.count("pss") ? r.ours1n.at("pss") : std::vector<double>{};
+        const auto& two = r.ours2n.count("pss") ? r.ours2n.at("pss") : std::vector<double>{};
+        const auto& pair = r.pair1n.at("pss");
+        const double c = med(r.pair1n, "pss");
+        g << "- the machine's ceiling for that goal: two independent 1-thread runs at once, one per CPU, "
+          << fmt("%.2f", c / n1) << " x one alone; ours 2 threads / that ceiling = " << fmt("%.2f", n2 / c)
+          << " (without the audit); per repetition, ceiling and ours/ceiling:";
+        for (std::size_t k = 0; k < std::min({one.size(), two.size(), pair.size()}); ++k)
+          g << (k ? ", " : " ") << fmt("%.2f", pair[k] / one[k]) << " and " << fmt("%.2f", two[k] / pair[k]);
+        g << "\n";
+      }
       // The figure profiles run without the audit (pipeline/profiles/*.profile), so the paper run's rate is the
       // best of all variants.
       const double best = std::max({o1, o2, o2s, n1, n2});
