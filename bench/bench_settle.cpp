@@ -741,9 +741,18 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       if (sp.name == "dense20k" && cpus.size() >= 2) {
         // The machine's ceiling for the 1 -> 2 goal: two independent 1-thread runs at once (no shared data, no
         // barriers), one pinned to each CPU. Their summed rate over one run's alone says what the two CPUs give
-        // together now (memory bandwidth, a host taking time from a vCPU), so the 2-thread ratio can be read against it.
-        std::vector<std::string> args = {self, "--run", file, "--threads", "1", "--steps", std::to_string(row.steps),
-                                         "--max-wall", std::to_string(max_wall), "--no-audit"};
+        // together now (memory bandwidth, a host taking time from a vCPU), so the 2-thread ratio can be read against
+        // it.
+        std::vector<std::string> args = {self,
+                                         "--run",
+                                         file,
+                                         "--threads",
+                                         "1",
+                                         "--steps",
+                                         std::to_string(row.steps),
+                                         "--max-wall",
+                                         std::to_string(max_wall),
+                                         "--no-audit"};
         pid_t pid[2];
         std::string log[2];
         for (int c = 0; c < 2; ++c) {
