@@ -11,6 +11,7 @@
 //       child: time S steps of our simulator on a workload file; prints one "RESULT key=value ..." line.
 //       --no-audit: the scene key run.energy_audit = false (no energy audit, as LAMMPS: the like-for-like run)
 //       --active-skin: SimOptions::active_skin (the no-audit pair loop's active list; tuning only)
+//       --active-skin-max: SimOptions::active_skin_max (= --active-skin: a fixed active skin; tuning only)
 //       --active-hot-steps: SimOptions::active_hot_steps (0: no hot grains; tuning only)
 //       --pipeline-min: SimOptions::pipeline_min (a huge value: no pipelined steps; tuning only)
 //   bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]
@@ -241,6 +242,11 @@ void wrap_xy(dem::State& s) {
 // arrive fast and bounce on the surface (ε = 0.88) and the neighbour list is rebuilt every few tens of steps.
 // (The paper-size μ = 0 run of the full profile passes KE/grain 0.15 at step ~2.1·10⁵, then stays near 0.12 for
 // more than 4·10⁴ steps; it reaches ke_stop after 3.65·10⁶.)
+// Landing pile (μ = 0.5): the same gas at rest, stopped once the grains have N contacts while the mean KE per grain
+// is still above 1 mgd: the impact stage, where the lower part of the column has landed and is dense while the
+// upper part still falls at up to ~10 √(gd), so more than 1/16 of the grains are fast (no hot grains) and the
+// active list is rebuilt every few steps. (The paper-size μ = 0 run with 1 thread: ~800 steps/s there, t ≈ 14–19,
+// against ~1300 in the relaxing stage after it.)
 struct Spec {
   std::string name;
   std::string what;
@@ -262,12 +268,17 @@ std::vector<Spec> specs() {
        "(d) relaxing frictionless pile, N = 20000, 20 x 20, mu = 0, from phi_i = 0.13 at KE/grain 0.15 (the stage "
        "after the fall)",
        20000, 20.0, 2000, 0.0},
+      {"land20k",
+       "(e) landing pile, N = 20000, 20 x 20, mu = 0.5, from phi_i = 0.13 until N contacts at KE/grain > 1 (the "
+       "impact stage)",
+       20000, 20.0, 1000},
   };
 }
 
 // Settles until the mean KE per grain is below ke_target after landing (and past 10000 steps) or 150 000 steps.
+// With min_contacts > 0: instead until there are that many contacts while KE per grain is above 1 (landing).
 dem::State settle_pile(std::int64_t n, double cell, int threads, double mu = 0.5, double ke_target = 1e-4,
-                       double phi_initial = 0.35) {
+                       double phi_initial = 0.35, std::int64_t min_contacts = 0) {
   dem::Scene prep = bench_scene(n, cell, cell, mu);
   prep.phi_initial = phi_initial;
   prep.seed = 1;
@@ -291,7 +302,11 @@ dem::State settle_pile(std::int64_t n, double cell, int threads, double mu = 0.5
                    static_cast<long long>(n), static_cast<long long>(k + 1), ke,
                    static_cast<long long>(sim->contact_count()),
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    if (landed && ke < ke_target && k > 10000) break;
+    if (min_contacts > 0) {
+      if (ke > 1 && sim->contact_count() >= min_contacts) break;
+    } else if (landed && ke < ke_target && k > 10000) {
+      break;
+    }
   }
   dem::State s = sim->state();
   s.history = dem::ContactHistory{};
@@ -420,6 +435,8 @@ void prepare(const std::string& work, int threads) {
         w.state = tile(load_workload(base).state, 10);
       } else if (sp.name == "relax20k") {
         w.state = settle_pile(sp.n, sp.cell, threads, sp.mu, 0.15, 0.13);
+      } else if (sp.name == "land20k") {
+        w.state = settle_pile(sp.n, sp.cell, threads, sp.mu, 0, 0.13, sp.n);
       } else {
         w.state = settle_pile(sp.n, sp.cell, threads);
       }
@@ -432,7 +449,7 @@ void prepare(const std::string& work, int threads) {
       write_lammps_data(data, load_workload(path).state, sp.what);
   };
   // dense2k before dense200k (tiled from it).
-  for (const auto& name : {"dense2k", "dense20k", "dilute20k", "dense200k", "relax20k"})
+  for (const auto& name : {"dense2k", "dense20k", "dilute20k", "dense200k", "relax20k", "land20k"})
     for (const auto& sp : all)
       if (sp.name == name) ensure(sp);
 }
@@ -446,13 +463,14 @@ long max_rss_kb() {
 }
 
 int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin,
-             double active_hot_steps, std::int64_t pipeline_min) {
+             double active_skin_max, double active_hot_steps, std::int64_t pipeline_min) {
   omp_set_num_threads(threads);
   Workload w = load_workload(file);
   dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly, w.mu);
   sc.energy_audit = audit;
   dem::SimOptions options;
   if (active_skin >= 0) options.active_skin = active_skin;
+  if (active_skin_max >= 0) options.active_skin_max = active_skin_max;
   if (active_hot_steps >= 0) options.active_hot_steps = active_hot_steps;
   if (pipeline_min >= 0) options.pipeline_min = pipeline_min;
   auto sim = dem::make_simulation(sc, std::move(w.state), options);
@@ -479,13 +497,13 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
   const double n = static_cast<double>(sim->state().n);
   std::printf(
       "RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
-      "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld\n",
+      "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld active_skin=%.4g\n",
       wall, n * static_cast<double>(steps) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
       t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
       static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(),
       omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0,
       static_cast<long long>(t.active_builds - t_before.active_builds),
-      static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps));
+      static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps), t.active_skin);
   return 0;
 }
 
@@ -1062,11 +1080,11 @@ void usage() {
       "             [--newton on|off] [--max-wall SECONDS]\n"
       "bench_settle --prepare [--work DIR]\n"
       "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS] [--no-audit] [--active-skin D]\n"
-      "             [--active-hot-steps K] [--pipeline-min N]\n"
+      "             [--active-skin-max D] [--active-hot-steps K] [--pipeline-min N]\n"
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
       "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
-      "workloads: dense20k dilute20k dense2k dense200k relax20k");
+      "workloads: dense20k dilute20k dense2k dense200k relax20k land20k");
 }
 
 }  // namespace
@@ -1075,7 +1093,7 @@ int main(int argc, char** argv) {
   std::string work = "build-bench", results, only, run_file, traj_write, traj_check, newton = "on", source;
   int reps = 3, threads = 0;
   std::int64_t steps = 1000;
-  double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1,
+  double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1, active_skin_max = -1,
          active_hot_steps = -1;  // < 0: SimOptions' default
   std::int64_t pipeline_min = -1;
   bool lammps = true, prep_only = false, audit = true;
@@ -1095,6 +1113,7 @@ int main(int argc, char** argv) {
       else if (a == "--no-lammps") lammps = false;
       else if (a == "--no-audit") audit = false;
       else if (a == "--active-skin") active_skin = std::stod(val());
+      else if (a == "--active-skin-max") active_skin_max = std::stod(val());
       else if (a == "--active-hot-steps") active_hot_steps = std::stod(val());
       else if (a == "--pipeline-min") pipeline_min = std::stoll(val());
       else if (a == "--steps-scale") steps_scale = std::stod(val());
@@ -1119,7 +1138,8 @@ int main(int argc, char** argv) {
     }
     if (threads <= 0) threads = omp_get_max_threads();
     if (!run_file.empty())
-      return run_ours(run_file, threads, steps, max_wall, audit, active_skin, active_hot_steps, pipeline_min);
+      return run_ours(run_file, threads, steps, max_wall, audit, active_skin, active_skin_max, active_hot_steps,
+                      pipeline_min);
     if (!traj_check.empty()) return trajectory_check(traj_check, threads, tol, audit);
     if (!traj_write.empty()) return trajectory_write(traj_write, work, threads, source);
     if (prep_only) {

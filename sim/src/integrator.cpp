@@ -54,7 +54,10 @@ class SimulationImpl final : public Simulation {
       : s_(std::move(s)), p_(scene.contact_params()), gravity_(o.gravity) {
     dt_ = scene.dt();
     skin_ = scene.skin;
-    active_skin_ = std::min(o.active_skin, skin_);
+    active_skin_min_ = active_skin_want_ = active_skin_ = std::min(o.active_skin, skin_);
+    // At most skin/2: the neighbour-list test is left out of step 2, and a step pipelined, only while the active
+    // list's bound D + active_skin/2 stays below skin/2 (build_active), which a wider list would never allow.
+    active_skin_max_ = std::max(active_skin_min_, std::min(o.active_skin_max, 0.5 * skin_));
     active_hot_steps_ = o.active_hot_steps;
     pipeline_min_ = o.pipeline_min;
     n_ = static_cast<std::size_t>(s_.n);
@@ -110,6 +113,10 @@ class SimulationImpl final : public Simulation {
     const double g = gravity_;
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia;
     const double lim2 = 0.25 * skin_ * skin_, lim2_active = 0.25 * active_skin_ * active_skin_;
+    // An active list wider than SimOptions::active_skin that has stood kActiveLong steps is rebuilt narrower now
+    // (adapt_active_skin): a pile that has come to rest would otherwise keep the wide list's extra pairs.
+    if constexpr (!Audit)
+      if (active_skin_want_ > active_skin_min_ && s_.step - active_built_step_ >= kActiveLong) active_stale_ = true;
     const bool skip_nl_test = !Audit && nl_test_bounded_ && !active_stale_;
     const pairs::GrainArgs ga{s_.pos.data(),
                               s_.vel.data(),
@@ -156,7 +163,10 @@ class SimulationImpl final : public Simulation {
     // 3. neighbour list, and without the audit the active list
     if (moved & 1) rebuild();
     if constexpr (!Audit)
-      if ((moved & 2) || active_stale_) build_active();
+      if ((moved & 2) || active_stale_) {
+        adapt_active_skin((moved & 2) != 0);
+        build_active();
+      }
     if (timed || builds) t2 = clock::now();
     if (builds) timing_.neighbor += std::chrono::duration<double>(t2 - t1).count();
     // 4. forces (without the audit: and step 5 block by block, see compute_forces)
@@ -251,7 +261,11 @@ class SimulationImpl final : public Simulation {
     return out;
   }
   const NeighborList& neighbors() const override { return nl_; }
-  StepTiming timing() const override { return timing_; }
+  StepTiming timing() const override {
+    StepTiming t = timing_;
+    t.active_skin = Audit ? 0.0 : active_skin_;
+    return t;
+  }
   Carry carry() const override { return Carry{to_vector(force_), to_vector(torque_), to_vector(nl_.pos_at_build)}; }
   double dt() const override { return dt_; }
   bool frictional() const override { return Frictional; }
@@ -412,6 +426,20 @@ class SimulationImpl final : public Simulation {
     }
   }
 
+  // The active skin of the next active list, from the life of the last one (steps since its build; no audit). A
+  // list that a grain's displacement ended within kActiveShort steps (a falling or landing pile: grains at up to
+  // ~10 √(gd) cross active_skin/2 = 0.005 d in a few steps, and a build costs more than a step's pair loop) is
+  // followed by one twice as wide, up to SimOptions::active_skin_max; one that stood kActiveLong steps or more by one
+  // half as wide, down to SimOptions::active_skin. Counted in steps, so the same at any thread count; and the
+  // trajectory does not depend on the skin at all (build_active), only the time does.
+  // build_active then narrows it to what keeps the neighbour-list test bounded (D + active_skin/2 < skin/2).
+  static constexpr std::int64_t kActiveShort = 16, kActiveLong = 256;
+  void adapt_active_skin(bool expired) {
+    const std::int64_t life = s_.step - active_built_step_;
+    if (expired && life < kActiveShort) active_skin_want_ = std::min(2 * active_skin_want_, active_skin_max_);
+    else if (life >= kActiveLong) active_skin_want_ = std::max(0.5 * active_skin_want_, active_skin_min_);
+  }
+
   // The active list (no-audit variant only): the pairs of the neighbour list closer than d + active_skin when it
   // is built. Until some grain has moved more than active_skin/2 since then, no other pair can touch, so the pair
   // loop can skip them: what it would compute for them is what they get here, the zero record (f = 0, torque 0,
@@ -425,6 +453,19 @@ class SimulationImpl final : public Simulation {
     const std::size_t m = nl_.size();
     // Positions are kept in 32 bits (record_of_) and the gather list's entries below 2^30 (pairs::kRev).
     if (m >= pairs::kRev) throw std::length_error("neighbour list too long for the active list (>= 2^30 pairs)");
+    // D = max_i |x_i − pos_at_build_i| (below). A skin wider than SimOptions::active_skin (adapt_active_skin) only
+    // where the neighbour-list test stays bounded with it: D + active_skin/2 below skin/2, with a margin of 1e-6
+    // relative, more than the bound's own.
+    const Vec3* const at_build = nl_.pos_at_build.data();
+    const bool have_d = nl_.pos_at_build.size() == n_;
+    double d2 = 0;
+    if (have_d) {
+#pragma omp parallel for schedule(static) reduction(max : d2) if (par_)
+      for (std::size_t i = 0; i < n_; ++i) d2 = std::max(d2, norm2(s_.pos[i] - at_build[i]));
+    }
+    active_skin_ = active_skin_min_;
+    if (have_d && active_skin_want_ > active_skin_min_)
+      active_skin_ = std::clamp((skin_ - 2 * std::sqrt(d2)) * (1 - 1e-6), active_skin_min_, active_skin_want_);
     // A 1e-9 d margin over the displacement bound, for the rounding of both distance tests.
     const double c = 1.0 + active_skin_ + 1e-9, c2 = c * c;
     // Two passes over fixed chunks of the list (which pairs are in, then where they go), so the list is the same
@@ -502,11 +543,7 @@ class SimulationImpl final : public Simulation {
     // is below skin/2, the neighbour-list test of steps 1–2 cannot be true and is skipped (one stream fewer in the
     // loop): a relative margin of 1e-9 covers the rounding of all three distances, so the rebuild steps, and the
     // trajectory, are those of the full test. Hot grains have no such bound: with any, the test is done in full.
-    double d2 = 0;
-    const Vec3* const at_build = nl_.pos_at_build.data();
-    if (nl_.pos_at_build.size() == n_ && nhot == 0) {
-#pragma omp parallel for schedule(static) reduction(max : d2) if (par_)
-      for (std::size_t i = 0; i < n_; ++i) d2 = std::max(d2, norm2(pos_at_active_[i] - at_build[i]));
+    if (have_d && nhot == 0) {  // pos_at_active_ = s_.pos here: D is d2's
       const double bound = std::sqrt(d2) + 0.5 * active_skin_;
       nl_test_bounded_ = bound * (1 + 1e-9) < 0.5 * skin_;
     } else {
@@ -518,6 +555,7 @@ class SimulationImpl final : public Simulation {
     build_pipeline(nhot);
     bound_d2_ = 0;  // every grain is at its reference now
     active_stale_ = false;
+    active_built_step_ = s_.step;
     ++timing_.active_builds;
   }
 
@@ -924,7 +962,9 @@ class SimulationImpl final : public Simulation {
   std::vector<Vec3> xi_active_;           // Δs_t by position (load_xi_active)
   bool xi_active_valid_ = false;          // xi_active_ holds the State's values (or newer ones)
   mutable bool history_in_state_ = true;  // the State's Δs_t is up to date
-  double active_skin_ = 0.01;
+  double active_skin_ = 0.01;             // of the active list standing now (adapt_active_skin)
+  double active_skin_min_ = 0.01, active_skin_max_ = 0.01, active_skin_want_ = 0.01;
+  std::int64_t active_built_step_ = 0;  // s_.step at the last build_active
   double active_hot_steps_ = 40;
   std::vector<std::uint8_t> hot_;  // build_active: grain i is hot (all its pairs listed, not displacement-tested)
   bool active_stale_ = true;

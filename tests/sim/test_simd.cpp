@@ -312,10 +312,11 @@ TEST_P(AuditOff, TrajectoryBitwiseEqualToAuditedScalarRun) {
   for (const auto& [kernel, name] : {std::pair{PairKernel::scalar, "scalar"}, std::pair{PairKernel::avx2, "avx2"},
                                      std::pair{PairKernel::avx512, "avx512"}}) {
     auto ref = make_simulation(on, dense_pile(on), SimOptions{.sort_min = sort_min, .pair_kernel = PairKernel::scalar});
-    // A small active skin (SimOptions::active_skin): the active list is rebuilt every few steps, and each build
-    // must leave the trajectory alone.
-    auto sim = make_simulation(off, dense_pile(off),
-                               SimOptions{.sort_min = sort_min, .pair_kernel = kernel, .active_skin = 0.002});
+    // A small fixed active skin (SimOptions::active_skin, not adapted: active_skin_max): the active list is rebuilt
+    // every few steps, and each build must leave the trajectory alone.
+    auto sim = make_simulation(
+        off, dense_pile(off),
+        SimOptions{.sort_min = sort_min, .pair_kernel = kernel, .active_skin = 0.002, .active_skin_max = 0.002});
     if (std::string(sim->pair_kernel()) != name) continue;  // this CPU lacks it, or Hertz (scalar only)
     SCOPED_TRACE(name);
     ++ran;
@@ -405,6 +406,31 @@ TEST(ActiveList, HeadOnPairAtTheBoundIsCaughtInTime) {
   }
 }
 
+// A simple cubic lattice of spacing 1.0 d (touching without overlap), side × side × layers grains 0.05 d above the
+// bed, at rest, in a side × side cell: the scene with the energy audit, the same without it, and the state.
+struct LatticePile {
+  Scene on, off;
+  State s;
+};
+LatticePile lattice_pile(double mu, int side, int layers) {
+  LatticePile p{pile_scene(mu, side, layers), {}, {}};
+  p.on.cell_x = p.on.cell_y = side;
+  validate(p.on);
+  p.off = p.on;
+  p.off.energy_audit = false;
+  validate(p.off);
+  State& s = p.s;
+  s.n = p.on.n;
+  s.box = Box{p.on.cell_x, p.on.cell_y};
+  s.bed = make_bed(s.box, 3);
+  for (int g = 0; g < p.on.n; ++g) {
+    s.pos.push_back(Vec3{0.5 + g % side, 0.5 + g / side % side, 1.05 + g / (side * side)});
+    s.vel.push_back(Vec3{});
+    if (mu > 0) s.omega.push_back(Vec3{});
+  }
+  return p;
+}
+
 // Hot grains (SimOptions::active_hot_steps): a pile at rest (a simple cubic lattice of spacing 1.0 d, touching
 // without overlap, 0.05 d above the bed, zero velocities) with the 6 grains of one top-layer row lifted 0.3 d and
 // thrown down at 3 √(gd) (3.4e-4 d per step: across active_skin/2 in 15 steps). They are listed with all their
@@ -415,20 +441,7 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
   for (const double mu : {0.5, 0.0}) {
     SCOPED_TRACE(mu);
     const int side = 6;
-    Scene on = pile_scene(mu, side, 12), off = on;
-    on.cell_x = on.cell_y = off.cell_x = off.cell_y = side;
-    validate(on);
-    off.energy_audit = false;
-    validate(off);
-    State s;
-    s.n = on.n;
-    s.box = Box{on.cell_x, on.cell_y};
-    s.bed = make_bed(s.box, 3);
-    for (int g = 0; g < on.n; ++g) {
-      s.pos.push_back(Vec3{0.5 + g % side, 0.5 + g / side % side, 1.05 + g / (side * side)});
-      s.vel.push_back(Vec3{});
-      if (mu > 0) s.omega.push_back(Vec3{});
-    }
+    auto [on, off, s] = lattice_pile(mu, side, 12);
     std::vector<std::size_t> thrown;
     for (int k = 0; k < side; ++k) thrown.push_back(static_cast<std::size_t>(on.n - 1 - k));  // one row on top
     ASSERT_LE(thrown.size(), static_cast<std::size_t>(on.n / 16)) << "few enough to be hot";
@@ -437,8 +450,10 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
       s.vel[k] = Vec3{0.2, -0.1, -3.0};
     }
     auto ref = make_simulation(on, s, SimOptions{.pair_kernel = PairKernel::scalar});
-    auto hot = make_simulation(off, s);
-    auto cold = make_simulation(off, s, SimOptions{.active_hot_steps = 0});
+    // A fixed active skin in both (active_skin_max): the adaptive one would spare the cold run rebuilds too.
+    const double skin = SimOptions{}.active_skin;
+    auto hot = make_simulation(off, s, SimOptions{.active_skin_max = skin});
+    auto cold = make_simulation(off, s, SimOptions{.active_skin_max = skin, .active_hot_steps = 0});
     bool same = true;
     for (int step = 1; step <= 1500 && same; ++step) {
       ref->step();
@@ -460,6 +475,77 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
         "grain at the end %.3f\n",
         mu, static_cast<long long>(hot->timing().active_builds), static_cast<long long>(cold->timing().active_builds),
         vz);
+  }
+}
+
+// The adaptive active skin (SimOptions::active_skin_max; integrator.cpp, adapt_active_skin): the lattice pile of the
+// test above, 8 layers, with its top two layers (72 of 288 grains, more than 1/16: no hot grains) thrown down at
+// 3 √(gd), so a list of the 0.01 d skin lasts fewer than 16 steps; after 600 steps every grain is stopped (the same
+// state edit in every run). The skin must widen during the crash and spare active-list builds against a fixed
+// 0.01 d skin, and come back to 0.01 d in the 1200 steps after the stop (the lists stand 256 steps: halved each time);
+// the trajectory must stay bitwise the audited scalar run's, and the fixed-skin run's, after every step; and with the
+// grains sorted, pipelined steps with the adaptive skin bitwise the three passes with the fixed one.
+TEST(ActiveList, AdaptiveSkinWidensNarrowsAndKeepsTheTrajectory) {
+  for (const double mu : {0.5, 0.0}) {
+    SCOPED_TRACE(mu);
+    const int side = 6;
+    auto [on, off, s] = lattice_pile(mu, side, 8);
+    const int thrown = 2 * side * side;
+    for (int k = on.n - thrown; k < on.n; ++k) {
+      s.pos[k].z += 0.3;
+      s.vel[k] = Vec3{0.6 * ((k % 3) - 1), 0.8 * ((k % 2) - 0.5), -3.0};  // sideways too: friction matters
+    }
+    const double skin = SimOptions{}.active_skin;
+    // And, sorted (a different summation order, so compared with each other): the adaptive skin with every step that
+    // can be pipelined pipelined, against the fixed skin in three passes.
+    std::unique_ptr<Simulation> sims[5] = {
+        make_simulation(on, s, SimOptions{.pair_kernel = PairKernel::scalar}), make_simulation(off, s),
+        make_simulation(off, s, SimOptions{.active_skin_max = skin}),
+        make_simulation(off, s, SimOptions{.sort_min = 0, .pipeline_min = 0}),
+        make_simulation(off, s, SimOptions{.sort_min = 0, .active_skin_max = skin, .pipeline_min = 1 << 30})};
+    Simulation &ref = *sims[0], &adaptive = *sims[1], &fixed = *sims[2], &piped = *sims[3], &three = *sims[4];
+    double widest = 0, widest_piped = 0;
+    std::int64_t adaptive_builds_crash = 0, fixed_builds_crash = 0;
+    bool same = true;
+    const int crash = 600, rest = 1200;
+    for (int step = 1; step <= crash + rest && same; ++step) {
+      if (step == crash + 1) {
+        adaptive_builds_crash = adaptive.timing().active_builds;
+        fixed_builds_crash = fixed.timing().active_builds;
+        // Stop every grain (the same edit in all three): from here on the lists stand for hundreds of steps.
+        for (auto& sim : sims) {
+          State& e = sim->state();
+          for (auto& v : e.vel) v = Vec3{};
+          for (auto& w : e.omega) w = Vec3{};
+        }
+      }
+      for (auto& sim : sims) sim->step();
+      const State &a = std::as_const(ref).state(), &b = std::as_const(adaptive).state(),
+                  &c = std::as_const(fixed).state();
+      same = same_bits(a.pos, b.pos) && same_bits(a.vel, b.vel) && same_bits(a.omega, b.omega) &&
+             same_bits(a.history.xi, b.history.xi) && same_bits(ref.contacts(), adaptive.contacts()) &&
+             same_bits(a.pos, c.pos) && same_bits(a.vel, c.vel) && same_bits(a.history.xi, c.history.xi);
+      const State &p = std::as_const(piped).state(), &t = std::as_const(three).state();
+      same = same && same_bits(p.pos, t.pos) && same_bits(p.vel, t.vel) && same_bits(p.omega, t.omega) &&
+             same_bits(p.id, t.id) && same_bits(p.history.xi, t.history.xi) &&
+             same_bits(piped.contacts(), three.contacts());
+      EXPECT_TRUE(same) << "step " << step;
+      widest = std::max(widest, adaptive.timing().active_skin);
+      widest_piped = std::max(widest_piped, piped.timing().active_skin);
+    }
+    EXPECT_GE(widest, 2 * skin) << "the skin widened during the crash";
+    EXPECT_LT(adaptive_builds_crash, fixed_builds_crash) << "and spared active-list builds";
+    EXPECT_EQ(adaptive.timing().active_skin, skin) << "and came back once the pile was at rest";
+    EXPECT_EQ(fixed.timing().active_skin, skin);
+    EXPECT_GE(widest_piped, 2 * skin);
+    EXPECT_GT(piped.timing().pipelined_steps, (crash + rest) / 4) << "many steps ran pipelined";
+    EXPECT_EQ(three.timing().pipelined_steps, 0);
+    std::printf(
+        "mu = %g: widest active skin %.4g d; active-list builds in the %d steps of the crash %lld adaptive, %lld "
+        "fixed; in all %lld and %lld; skin at the end %.4g d; sorted: %lld of %d steps pipelined\n",
+        mu, widest, crash, static_cast<long long>(adaptive_builds_crash), static_cast<long long>(fixed_builds_crash),
+        static_cast<long long>(adaptive.timing().active_builds), static_cast<long long>(fixed.timing().active_builds),
+        adaptive.timing().active_skin, static_cast<long long>(piped.timing().pipelined_steps), crash + rest);
   }
 }
 
@@ -490,7 +576,10 @@ TEST_P(Pipeline, BitwiseEqualToTheThreePasses) {
   }
   validate(sc);
   const SimOptions three{.sort_min = 0, .pair_kernel = c.kernel, .pipeline_min = 1 << 30};
-  const SimOptions piped{.sort_min = 0, .pair_kernel = c.kernel, .pipeline_min = 0};
+  // A fixed active skin (active_skin_max): an adapted, wider one gives this fast pile a few hot grains, and steps
+  // with hot grains are not pipelined (ActiveList.AdaptiveSkin* checks the adaptation).
+  const SimOptions piped{
+      .sort_min = 0, .pair_kernel = c.kernel, .active_skin_max = SimOptions{}.active_skin, .pipeline_min = 0};
   auto ref_owner = make_simulation(sc, dense_pile(sc), three);
   auto sim_owner = make_simulation(sc, dense_pile(sc), piped);
   const Simulation &ref = *ref_owner, &sim = *sim_owner;
