@@ -426,18 +426,19 @@ class SimulationImpl final : public Simulation {
     }
   }
 
-  // The active skin of the next active list, from the life of the last one (steps since its build; no audit). A
-  // list that a grain's displacement ended within kActiveShort steps (a falling or landing pile: grains at up to
-  // ~10 √(gd) cross active_skin/2 = 0.005 d in a few steps, and a build costs more than a step's pair loop) is
-  // followed by one twice as wide, up to SimOptions::active_skin_max; one that stood kActiveLong steps or more by one
-  // half as wide, down to SimOptions::active_skin. Counted in steps, so the same at any thread count; and the
-  // trajectory does not depend on the skin at all (build_active), only the time does.
-  // build_active then narrows it to what keeps the neighbour-list test bounded (D + active_skin/2 < skin/2).
+  // The active skin of the next active list, from how the last one ended (no audit). One that a grain's displacement
+  // ended within kActiveShort steps (a falling or landing pile: grains at up to ~10 √(gd) cross active_skin/2 =
+  // 0.005 d in a few steps, and a build costs more than a step's pair loop) is followed by one twice as wide, up to
+  // SimOptions::active_skin_max; one that something else ended (a neighbour-list rebuild), or that stood kActiveLong
+  // steps, by one half as wide, down to SimOptions::active_skin: its width was not what limited it, and a wider list
+  // only adds pairs to every step (dense20k and relax20k, 1 thread: 2–4% slower at 0.02 d, 9% at 0.04 d). Counted in
+  // steps, so the same at any thread count; and the trajectory does not depend on the skin at all (build_active),
+  // only the time does. build_active then narrows it to what keeps the neighbour-list test bounded.
   static constexpr std::int64_t kActiveShort = 16, kActiveLong = 256;
   void adapt_active_skin(bool expired) {
     const std::int64_t life = s_.step - active_built_step_;
     if (expired && life < kActiveShort) active_skin_want_ = std::min(2 * active_skin_want_, active_skin_max_);
-    else if (life >= kActiveLong) active_skin_want_ = std::max(0.5 * active_skin_want_, active_skin_min_);
+    else if (!expired || life >= kActiveLong) active_skin_want_ = std::max(0.5 * active_skin_want_, active_skin_min_);
   }
 
   // The active list (no-audit variant only): the pairs of the neighbour list closer than d + active_skin when it
