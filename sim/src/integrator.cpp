@@ -55,8 +55,8 @@ class SimulationImpl final : public Simulation {
     dt_ = scene.dt();
     skin_ = scene.skin;
     active_skin_min_ = active_skin_want_ = active_skin_ = std::min(o.active_skin, skin_);
-    // At most skin/2: the neighbour-list test is left out of step 2, and a step pipelined, only while the active
-    // list's bound D + active_skin/2 stays below skin/2 (build_active), which a wider list would never allow.
+    // At most skin/2 (a choice): the neighbour-list test is left out of step 2, and a step pipelined, only while the
+    // active list's bound D + active_skin/2 stays below skin/2 (build_active), which leaves a wider list little room.
     active_skin_max_ = std::max(active_skin_min_, std::min(o.active_skin_max, 0.5 * skin_));
     active_hot_steps_ = o.active_hot_steps;
     pipeline_min_ = o.pipeline_min;
@@ -113,8 +113,8 @@ class SimulationImpl final : public Simulation {
     const double g = gravity_;
     const double inv_m = 1.0 / units::mass, inv_i = 1.0 / units::inertia;
     const double lim2 = 0.25 * skin_ * skin_, lim2_active = 0.25 * active_skin_ * active_skin_;
-    // An active list wider than SimOptions::active_skin that has stood kActiveLong steps is rebuilt narrower now
-    // (adapt_active_skin): a pile that has come to rest would otherwise keep the wide list's extra pairs.
+    // While the skin wanted is wider than SimOptions::active_skin, a list that has stood kActiveLong steps is rebuilt
+    // now, narrower (adapt_active_skin): a pile that has come to rest would otherwise keep a wide list's extra pairs.
     if constexpr (!Audit)
       if (active_skin_want_ > active_skin_min_ && s_.step - active_built_step_ >= kActiveLong) active_stale_ = true;
     const bool skip_nl_test = !Audit && nl_test_bounded_ && !active_stale_;

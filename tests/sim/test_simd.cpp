@@ -480,9 +480,10 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
 
 // The adaptive active skin (SimOptions::active_skin_max; integrator.cpp, adapt_active_skin): the lattice pile of the
 // test above, 8 layers, with its top two layers (72 of 288 grains, more than 1/16: no hot grains) thrown down at
-// 3 √(gd), so a list of the 0.01 d skin lasts fewer than 16 steps; after 600 steps every grain is stopped (the same
-// state edit in every run). The skin must widen during the crash and spare active-list builds against a fixed
-// 0.01 d skin, and come back to 0.01 d in the 1200 steps after the stop (the lists stand 256 steps: halved each time);
+// 3 √(gd), so a list of the 0.01 d skin lasts fewer than 16 steps; at the first step after 300 with a list wider than
+// 0.01 d standing, every grain is stopped (the same state edit in every run). The skin must widen during the crash
+// and spare active-list builds against a fixed 0.01 d skin, the wide list must still stand 100 steps after the stop,
+// and the skin be back at 0.01 d 1200 steps after it (a list that stood 256 steps is followed by a narrower one);
 // the trajectory must stay bitwise the audited scalar run's, and the fixed-skin run's, after every step; and with the
 // grains sorted, pipelined steps with the adaptive skin bitwise the three passes with the fixed one.
 TEST(ActiveList, AdaptiveSkinWidensNarrowsAndKeepsTheTrajectory) {
@@ -507,12 +508,18 @@ TEST(ActiveList, AdaptiveSkinWidensNarrowsAndKeepsTheTrajectory) {
     double widest = 0, widest_piped = 0;
     std::int64_t adaptive_builds_crash = 0, fixed_builds_crash = 0;
     bool same = true;
-    const int crash = 600, rest = 1200;
-    for (int step = 1; step <= crash + rest && same; ++step) {
-      if (step == crash + 1) {
+    // The stop comes at the first step after 300 at which the adaptive run's standing list is wider than 0.01 d, so
+    // that only the narrowing of a list that stood kActiveLong (256) steps can bring it back (at rest no
+    // neighbour-list rebuild ends it).
+    const int crash_min = 300, crash_max = 900, rest = 1200;
+    int stop = 0;
+    double skin_after_stop = 0;
+    for (int step = 1; step <= (stop ? stop + rest : crash_max) && same; ++step) {
+      if (!stop && step > crash_min && adaptive.timing().active_skin > skin) {
+        stop = step;
         adaptive_builds_crash = adaptive.timing().active_builds;
         fixed_builds_crash = fixed.timing().active_builds;
-        // Stop every grain (the same edit in all three): from here on the lists stand for hundreds of steps.
+        // Stop every grain (the same edit in all five): from here on the lists stand for hundreds of steps.
         for (auto& sim : sims) {
           State& e = sim->state();
           for (auto& v : e.vel) v = Vec3{};
@@ -524,7 +531,8 @@ TEST(ActiveList, AdaptiveSkinWidensNarrowsAndKeepsTheTrajectory) {
                   &c = std::as_const(fixed).state();
       same = same_bits(a.pos, b.pos) && same_bits(a.vel, b.vel) && same_bits(a.omega, b.omega) &&
              same_bits(a.history.xi, b.history.xi) && same_bits(ref.contacts(), adaptive.contacts()) &&
-             same_bits(a.pos, c.pos) && same_bits(a.vel, c.vel) && same_bits(a.history.xi, c.history.xi);
+             same_bits(a.pos, c.pos) && same_bits(a.vel, c.vel) && same_bits(a.omega, c.omega) &&
+             same_bits(a.history.xi, c.history.xi) && same_bits(ref.contacts(), fixed.contacts());
       const State &p = std::as_const(piped).state(), &t = std::as_const(three).state();
       same = same && same_bits(p.pos, t.pos) && same_bits(p.vel, t.vel) && same_bits(p.omega, t.omega) &&
              same_bits(p.id, t.id) && same_bits(p.history.xi, t.history.xi) &&
@@ -532,20 +540,26 @@ TEST(ActiveList, AdaptiveSkinWidensNarrowsAndKeepsTheTrajectory) {
       EXPECT_TRUE(same) << "step " << step;
       widest = std::max(widest, adaptive.timing().active_skin);
       widest_piped = std::max(widest_piped, piped.timing().active_skin);
+      if (stop && step == stop + 100) skin_after_stop = adaptive.timing().active_skin;
     }
+    ASSERT_GT(stop, 0) << "the adaptive run had a list wider than 0.01 d standing between steps " << crash_min
+                       << " and " << crash_max;
     EXPECT_GE(widest, 2 * skin) << "the skin widened during the crash";
     EXPECT_LT(adaptive_builds_crash, fixed_builds_crash) << "and spared active-list builds";
-    EXPECT_EQ(adaptive.timing().active_skin, skin) << "and came back once the pile was at rest";
+    EXPECT_GT(skin_after_stop, skin) << "at rest the wide list stands";
+    EXPECT_EQ(adaptive.timing().active_skin, skin) << "until it has stood 256 steps, and is narrowed then";
     EXPECT_EQ(fixed.timing().active_skin, skin);
     EXPECT_GE(widest_piped, 2 * skin);
-    EXPECT_GT(piped.timing().pipelined_steps, (crash + rest) / 4) << "many steps ran pipelined";
+    EXPECT_GT(piped.timing().pipelined_steps, (stop + rest) / 4) << "many steps ran pipelined";
     EXPECT_EQ(three.timing().pipelined_steps, 0);
     std::printf(
-        "mu = %g: widest active skin %.4g d; active-list builds in the %d steps of the crash %lld adaptive, %lld "
-        "fixed; in all %lld and %lld; skin at the end %.4g d; sorted: %lld of %d steps pipelined\n",
-        mu, widest, crash, static_cast<long long>(adaptive_builds_crash), static_cast<long long>(fixed_builds_crash),
+        "mu = %g: widest active skin %.4g d; stopped at step %d; active-list builds before the stop %lld adaptive, "
+        "%lld fixed; in all %lld and %lld; skin 100 steps after the stop %.4g d, at the end %.4g d; sorted: %lld of "
+        "%d steps pipelined\n",
+        mu, widest, stop, static_cast<long long>(adaptive_builds_crash), static_cast<long long>(fixed_builds_crash),
         static_cast<long long>(adaptive.timing().active_builds), static_cast<long long>(fixed.timing().active_builds),
-        adaptive.timing().active_skin, static_cast<long long>(piped.timing().pipelined_steps), crash + rest);
+        skin_after_stop, adaptive.timing().active_skin, static_cast<long long>(piped.timing().pipelined_steps),
+        stop + rest);
   }
 }
 

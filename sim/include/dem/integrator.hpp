@@ -5,9 +5,9 @@
 //   2. drift       x ← x + δt v
 //   3. neighbour list rebuilt if some grain moved more than skin/2 since the last build (x, y wrapped then;
 //      contact history re-keyed, so it survives the rebuild); without the energy audit, the active list (pairs
-//      within d + active_skin, SimOptions) rebuilt after that or if some grain moved more than active_skin/2, or
-//      narrower when a list wider than SimOptions::active_skin has stood 256 steps (the skin adapts to how long
-//      lists last: SimOptions::active_skin_max).
+//      within d + active_skin, SimOptions) rebuilt after that or if some grain moved more than active_skin/2, or,
+//      while the skin wanted is wider than SimOptions::active_skin, once a list has stood 256 steps (the skin adapts
+//      to how lists end: SimOptions::active_skin_max).
 //      (Without the audit the skin/2 test is left out of step 2 while the active list's displacement bound
 //      proves it false, and done exactly when that bound lapses: the same rebuild steps. Hot grains, fast at the
 //      active list's build, have all their pairs listed and are not displacement-tested for it; while there are
@@ -170,9 +170,11 @@ struct SimOptions {
   // when its list was built, rebuilt once a grain has moved active_skin/2 (step 3). Speed only: the trajectory is
   // the same for any value.
   double active_skin = 0.01;
-  // The active skin adapts between active_skin and active_skin_max (capped at skin/2) to how long its lists last
-  // (integrator.cpp, adapt_active_skin): twice as wide after a list that lasted fewer than 16 steps (a falling or
-  // landing pile), half as wide after one that lasted 256 or more. active_skin_max = active_skin: fixed. Speed only.
+  // The active skin adapts between active_skin and active_skin_max (capped at skin/2) to how its lists end
+  // (integrator.cpp, adapt_active_skin): twice as wide after a list that a grain's displacement ended within 16 steps
+  // (a falling or landing pile), half as wide after one that a neighbour-list rebuild ended or that stood 256 steps;
+  // narrowed at a build to what keeps the neighbour-list test bounded. active_skin_max = active_skin: fixed. Speed
+  // only.
   double active_skin_max = 1e300;
   // Hot grains: a grain fast enough at the active list's build to move active_skin/2 within active_hot_steps steps
   // has all its neighbour-list pairs put in the active list and is left out of the active list's displacement test
