@@ -480,7 +480,7 @@ TEST(ActiveList, HotGrainsKeepTheTrajectoryAndSpareRebuilds) {
 
 // The adaptive active skin (SimOptions::active_skin_max; integrator.cpp, adapt_active_skin): the lattice pile of the
 // test above, 8 layers, with its top two layers (72 of 288 grains, more than 1/16: no hot grains) thrown down at
-// 3 √(gd), so a list of the 0.01 d skin lasts fewer than 16 steps; at the first step after 300 with a list wider than
+// 6 √(gd), so a list of the 0.01 d skin lasts fewer than 16 steps; at the first step after 300 with a list wider than
 // 0.01 d standing, every grain is stopped (the same state edit in every run). The skin must widen during the crash
 // and spare active-list builds against a fixed 0.01 d skin, the wide list must still stand 100 steps after the stop,
 // and the skin be back at 0.01 d 1200 steps after it (a list that stood 256 steps is followed by a narrower one);
@@ -494,7 +494,7 @@ TEST(ActiveList, AdaptiveSkinWidensNarrowsAndKeepsTheTrajectory) {
     const int thrown = 2 * side * side;
     for (int k = on.n - thrown; k < on.n; ++k) {
       s.pos[k].z += 0.3;
-      s.vel[k] = Vec3{0.6 * ((k % 3) - 1), 0.8 * ((k % 2) - 0.5), -3.0};  // sideways too: friction matters
+      s.vel[k] = Vec3{0.6 * ((k % 3) - 1), 0.8 * ((k % 2) - 0.5), -6.0};  // sideways too: friction matters
     }
     const double skin = SimOptions{}.active_skin;
     // And, sorted (a different summation order, so compared with each other): the adaptive skin with every step that
