@@ -141,10 +141,8 @@ class SimulationImpl final : public Simulation {
           if (!xi_active_valid_) load_xi_active();
         pipelined_step(ga);
         ke_ = sum_ke_blocks();
-        ++s_.step;
-        s_.time = static_cast<double>(s_.step) * dt_;
+        advance_clock();
         if (timed) timing_.forces += 16 * std::chrono::duration<double>(clock::now() - t0).count();
-        ++timing_.steps;
         ++timing_.nl_tests_skipped;
         ++timing_.pipelined_steps;
         return;
@@ -180,14 +178,12 @@ class SimulationImpl final : public Simulation {
       ke_ = sum_ke_blocks();
     }
     // 6.
-    ++s_.step;
-    s_.time = static_cast<double>(s_.step) * dt_;
+    advance_clock();
     if (timed) {
       const auto t4 = clock::now();
       timing_.integration += 16 * std::chrono::duration<double>((t1 - t0) + (t4 - t3)).count();
       timing_.forces += 16 * std::chrono::duration<double>(t3 - t2).count();
     }
-    ++timing_.steps;
   }
 
   // The caller may change the state (history included): the active list's Δs_t is written back and re-read
@@ -454,19 +450,25 @@ class SimulationImpl final : public Simulation {
     const std::size_t m = nl_.size();
     // Positions are kept in 32 bits (record_of_) and the gather list's entries below 2^30 (pairs::kRev).
     if (m >= pairs::kRev) throw std::length_error("neighbour list too long for the active list (>= 2^30 pairs)");
-    // D = max_i |x_i − pos_at_build_i| (below). A skin wider than SimOptions::active_skin (adapt_active_skin) only
-    // where the neighbour-list test stays bounded with it: D + active_skin/2 below skin/2, with a margin of 1e-6
-    // relative, more than the bound's own.
-    const Vec3* const at_build = nl_.pos_at_build.data();
+    // D² = max_i |x_i − pos_at_build_i|², computed once, when first asked for: by a skin wider than
+    // SimOptions::active_skin (adapt_active_skin), allowed only where the neighbour-list test stays bounded with it
+    // (D + active_skin/2 below skin/2, with a margin of 1e-6 relative, more than the bound's own), and by that bound
+    // (below, without hot grains).
     const bool have_d = nl_.pos_at_build.size() == n_;
-    double d2 = 0;
-    if (have_d) {
-#pragma omp parallel for schedule(static) reduction(max : d2) if (par_)
-      for (std::size_t i = 0; i < n_; ++i) d2 = std::max(d2, norm2(s_.pos[i] - at_build[i]));
-    }
+    double d2 = -1;
+    auto max_d2 = [&] {
+      if (d2 < 0) {
+        const Vec3* const at_build = nl_.pos_at_build.data();
+        double m2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : m2) if (par_)
+        for (std::size_t i = 0; i < n_; ++i) m2 = std::max(m2, norm2(s_.pos[i] - at_build[i]));
+        d2 = m2;
+      }
+      return d2;
+    };
     active_skin_ = active_skin_min_;
     if (have_d && active_skin_want_ > active_skin_min_)
-      active_skin_ = std::clamp((skin_ - 2 * std::sqrt(d2)) * (1 - 1e-6), active_skin_min_, active_skin_want_);
+      active_skin_ = std::clamp((skin_ - 2 * std::sqrt(max_d2())) * (1 - 1e-6), active_skin_min_, active_skin_want_);
     // A 1e-9 d margin over the displacement bound, for the rounding of both distance tests.
     const double c = 1.0 + active_skin_ + 1e-9, c2 = c * c;
     // Two passes over fixed chunks of the list (which pairs are in, then where they go), so the list is the same
@@ -544,8 +546,8 @@ class SimulationImpl final : public Simulation {
     // is below skin/2, the neighbour-list test of steps 1–2 cannot be true and is skipped (one stream fewer in the
     // loop): a relative margin of 1e-9 covers the rounding of all three distances, so the rebuild steps, and the
     // trajectory, are those of the full test. Hot grains have no such bound: with any, the test is done in full.
-    if (have_d && nhot == 0) {  // pos_at_active_ = s_.pos here: D is d2's
-      const double bound = std::sqrt(d2) + 0.5 * active_skin_;
+    if (have_d && nhot == 0) {  // pos_at_active_ = s_.pos here
+      const double bound = std::sqrt(max_d2()) + 0.5 * active_skin_;
       nl_test_bounded_ = bound * (1 + 1e-9) < 0.5 * skin_;
     } else {
       nl_test_bounded_ = false;
@@ -884,6 +886,13 @@ class SimulationImpl final : public Simulation {
   bool bound_allows_pipeline() const {
     const double b = std::sqrt(bound_d2_) + dt_ * std::sqrt(bound_u2_);
     return b * (1 + 1e-9) + 1e-12 < 0.5 * active_skin_;
+  }
+
+  // Step 6 (both paths of step()).
+  void advance_clock() {
+    ++s_.step;
+    s_.time = static_cast<double>(s_.step) * dt_;
+    ++timing_.steps;
   }
 
   // The blocks' KE sums in ke_blocks_ (step 5 in the gather, compute_forces), in block order; mean per grain.
