@@ -345,6 +345,21 @@ dem::State tile(const dem::State& base, int k) {
   return s;
 }
 
+// Scaling in N (the size scan of `make bench`): the dense2k pile tiled K × K. Every tile is an exact periodic copy,
+// so the pile height, the contacts per grain and the work per grain are the same at every N, and only the size of
+// the arrays changes: N = 2000 fits the 1 MiB L2 cache per core, N = 200000 (the same file as dense200k) and above
+// need several times the 32 MiB last-level cache.
+// Every size runs the same 20 untimed and 200 timed steps from the same start, so every tile goes through the same
+// motion and the same list builds (the tiles stay copies up to rounding), and the first lists are built and their
+// memory touched before the clock starts; small piles repeat them (--repeat) to at least 2e7 particle-steps per
+// timed run.
+constexpr int kScanTiles[] = {1, 2, 3, 5, 7, 10, 14, 20};
+constexpr std::int64_t kScanSteps = 200;  // timed, before --steps-scale
+constexpr std::int64_t kScanWarmup = 20;
+constexpr double kScanMinWork = 2e7;  // particle-steps per run, before --steps-scale
+
+std::string scan_path(const std::string& work, int k) { return work + "/tiled" + std::to_string(k) + ".h5"; }
+
 dem::State dilute_gas(std::int64_t n, double cell) {
   dem::Scene sc = bench_scene(n, cell, cell);
   sc.phi_initial = 0.13;
@@ -452,6 +467,17 @@ void prepare(const std::string& work, int threads) {
   for (const auto& name : {"dense2k", "dense20k", "dilute20k", "dense200k", "relax20k", "land20k"})
     for (const auto& sp : all)
       if (sp.name == name) ensure(sp);
+  // The size scan's piles, rewritten whenever dense2k is newer.
+  const std::string base = workload_path(work, "dense2k");
+  for (int k : kScanTiles) {
+    const std::string path = scan_path(work, k);
+    if (workload_current(path) && fs::last_write_time(path) >= fs::last_write_time(base)) continue;
+    Workload w;
+    w.state = tile(load_workload(base).state, k);
+    w.notes["recipe"] =
+        "dense2k tiled " + std::to_string(k) + " x " + std::to_string(k) + ", grains renumbered at random";
+    save_workload(path, w);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -462,10 +488,14 @@ long max_rss_kb() {
   return ru.ru_maxrss;
 }
 
+// With repeat > 1 the same steps are run that many times, each from the workload's start in a new simulation, and
+// the run with the median wall time is reported (short runs of small piles, timed without changing what they do).
+// warmup steps run untimed first (the first lists are built and their memory touched outside the timed loop).
 int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin,
-             double active_skin_max, double active_hot_steps, std::int64_t pipeline_min) {
+             double active_skin_max, double active_hot_steps, std::int64_t pipeline_min, int repeat,
+             std::int64_t warmup) {
   omp_set_num_threads(threads);
-  Workload w = load_workload(file);
+  const Workload w = load_workload(file);
   dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly, w.mu);
   sc.energy_audit = audit;
   dem::SimOptions options;
@@ -473,37 +503,47 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
   if (active_skin_max >= 0) options.active_skin_max = active_skin_max;
   if (active_hot_steps >= 0) options.active_hot_steps = active_hot_steps;
   if (pipeline_min >= 0) options.pipeline_min = pipeline_min;
-  auto sim = dem::make_simulation(sc, std::move(w.state), options);
-  const auto t_before = sim->timing();
-  const auto builds0 = sim->neighbors().builds;
-  const auto t0 = std::chrono::steady_clock::now();
-  // Stops early (and reports the steps done) past max_wall seconds: on an oversubscribed machine a
-  // spinning OpenMP team can run 100× slower, and the benchmark must still finish.
-  std::int64_t done = 0;
-  double wall = 0;
-  for (; done < steps; ++done) {
-    sim->step();
-    if ((done & 7) == 7) {
-      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (wall > max_wall) {
-        ++done;
-        break;
+  std::vector<std::pair<double, std::string>> runs;  // wall time, RESULT line
+  for (int rep = 0; rep < std::max(1, repeat); ++rep) {
+    auto sim = dem::make_simulation(sc, dem::State(w.state), options);
+    for (std::int64_t k = 0; k < warmup; ++k) sim->step();
+    const auto t_before = sim->timing();
+    const auto builds0 = sim->neighbors().builds;
+    const auto t0 = std::chrono::steady_clock::now();
+    // Stops early (and reports the steps done) past max_wall seconds: on an oversubscribed machine a
+    // spinning OpenMP team can run 100× slower, and the benchmark must still finish.
+    std::int64_t done = 0;
+    double wall = 0;
+    for (; done < steps; ++done) {
+      sim->step();
+      if ((done & 7) == 7) {
+        wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (wall > max_wall) {
+          ++done;
+          break;
+        }
       }
     }
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto t = sim->timing();
+    const double n = static_cast<double>(sim->state().n);
+    char line[1024];
+    std::snprintf(
+        line, sizeof line,
+        "RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
+        "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld active_skin=%.4g "
+        "repeat=%d\n",
+        wall, n * static_cast<double>(done) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
+        t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
+        static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(),
+        omp_get_max_threads(), static_cast<long long>(done), audit ? 1 : 0,
+        static_cast<long long>(t.active_builds - t_before.active_builds),
+        static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps), t.active_skin, std::max(1, repeat));
+    runs.emplace_back(wall, line);
+    if (done < steps) break;  // out of wall time: no more repeats
   }
-  wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  steps = done;
-  const auto t = sim->timing();
-  const double n = static_cast<double>(sim->state().n);
-  std::printf(
-      "RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
-      "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld active_skin=%.4g\n",
-      wall, n * static_cast<double>(steps) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
-      t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
-      static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(),
-      omp_get_max_threads(), static_cast<long long>(steps), audit ? 1 : 0,
-      static_cast<long long>(t.active_builds - t_before.active_builds),
-      static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps), t.active_skin);
+  std::sort(runs.begin(), runs.end());
+  std::fputs(runs[(runs.size() - 1) / 2].second.c_str(), stdout);
   return 0;
 }
 
@@ -843,6 +883,46 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     rows.push_back(std::move(row));
   }
 
+  // The size scan: 1 thread without the audit (what the figure profiles run), every size in each repetition, on that
+  // repetition's CPU, so that drifts of the machine's speed hit all sizes alike.
+  struct ScanRow {
+    int tiles = 0;
+    std::int64_t n = 0, steps = 0;
+    int repeat = 1;
+    std::vector<double> pss;
+    long rss_kb = 0;
+  };
+  std::vector<ScanRow> scan;
+  if (only.empty() || only.find("scan") != std::string::npos) {
+    for (int k : kScanTiles) {
+      ScanRow sr;
+      sr.tiles = k;
+      sr.n = 2000LL * k * k;
+      sr.steps = std::max<std::int64_t>(20, std::llround(static_cast<double>(kScanSteps) * steps_scale));
+      sr.repeat = static_cast<int>(std::max(
+          1.0, std::ceil(kScanMinWork * steps_scale / (static_cast<double>(sr.n) * static_cast<double>(sr.steps)))));
+      scan.push_back(sr);
+    }
+    for (int rep = 0; rep < reps; ++rep)
+      for (auto& sr : scan) {
+        const std::string log =
+            work + "/logs/scan_tiled" + std::to_string(sr.tiles) + "_" + std::to_string(rep) + ".log";
+        auto r = run_child({self, "--run", scan_path(work, sr.tiles), "--threads", "1", "--steps",
+                            std::to_string(sr.steps), "--repeat", std::to_string(sr.repeat), "--warmup",
+                            std::to_string(kScanWarmup), "--max-wall", std::to_string(max_wall), "--no-audit"},
+                           log, {}, cpu_of(rep));
+        auto kv = parse_kv(r.out);
+        if (r.rc != 0 || !kv.count("pss")) {
+          std::fprintf(stderr, "bench: our run failed (rc %d), see %s\n", r.rc, log.c_str());
+          return 1;
+        }
+        sr.pss.push_back(kv["pss"]);
+        sr.rss_kb = std::max(sr.rss_kb, r.rss_kb);
+        std::fprintf(stderr, "bench: scan N=%-7lld ours   1 thread  no audit  rep %d: %.3e particle-steps/s\n",
+                     static_cast<long long>(sr.n), rep + 1, kv["pss"]);
+      }
+  }
+
   // ---- report
   auto med = [](const std::map<std::string, std::vector<double>>& m, const std::string& k) {
     auto it = m.find(k);
@@ -908,6 +988,26 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       << fmt("%.1f MB", med(r.lmp1, "mem_mb")) << " |\n";
   t << "\n| workload | load average before | after |\n|---|---|---|\n";
   for (const auto& r : rows) t << "| " << r.spec.name << " | " << r.load_before << " | " << r.load_after << " |\n";
+  if (!scan.empty()) {
+    t << "\n### Size scan: the dense2k pile tiled K x K, 1 thread, audit off\n\n"
+         "| tiles | N | timed steps x runs per repetition | particle-steps/s (median) | per repetition | vs N = 2000 | "
+         "peak "
+         "RSS | RSS per grain |\n|---:|---:|---:|---:|---|---:|---:|---:|\n";
+    const double p0 = median(scan.front().pss);
+    for (const auto& sr : scan) {
+      std::string each;
+      for (std::size_t k = 0; k < sr.pss.size(); ++k) each += (k ? ", " : "") + fmt("%.3e", sr.pss[k]);
+      t << "| " << sr.tiles << " x " << sr.tiles << " | " << sr.n << " | " << sr.steps << " x " << sr.repeat << " | "
+        << fmt("%.3e", median(sr.pss)) << " | " << each << " | " << fmt("%.2f", median(sr.pss) / p0) << " | "
+        << fmt("%.1f MiB", sr.rss_kb / 1024.0) << " | " << fmt("%.0f B", sr.rss_kb * 1024.0 / static_cast<double>(sr.n))
+        << " |\n";
+    }
+    t << "\nEvery tile is a periodic copy of the same N = 2000 pile (44 d high) and every size runs the same steps "
+         "from the same start, so the work per grain is the same at every N; only the size of the arrays changes. "
+         "A repetition's figure is the median of its runs (`--repeat`). Below N = 4096 grains are not re-sorted and "
+         "below 8192 the step is not pipelined (`SimOptions::sort_min`, `pipeline_min`): each size runs what settle "
+         "runs at that size.\n";
+  }
 
   // Goals of issue 6.
   std::ostringstream g;
@@ -980,6 +1080,17 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       g << "- linear in N (1 thread, particle-steps/s should not depend on N), " << which << ": N=2000 "
         << fmt("%.3e", c2) << ", N=20000 " << fmt("%.3e", c20) << ", N=200000 " << fmt("%.3e", c200)
         << "; 200000 vs 2000: " << fmt("%.2f", c200 / c2) << "\n";
+  }
+  if (scan.size() >= 2) {
+    // The same ratio on the size scan (one pile at every size), and the step between each size and the next, so
+    // that a fall confined to where the arrays leave the caches can be told from a cost growing with N throughout.
+    g << "- linear in N, size scan (the dense2k pile tiled, 1 thread, audit off): particle-steps/s vs N = 2000:";
+    const double p0 = median(scan.front().pss);
+    for (const auto& sr : scan) g << " N=" << sr.n << " " << fmt("%.2f", median(sr.pss) / p0) << ";";
+    g << " each size vs the one before:";
+    for (std::size_t k = 1; k < scan.size(); ++k)
+      g << (k > 1 ? ", " : " ") << fmt("%.2f", median(scan[k].pss) / median(scan[k - 1].pss));
+    g << "\n";
   }
 
   const std::string machine = "nproc " + sh("nproc") +
@@ -1080,18 +1191,23 @@ void usage() {
       "             [--newton on|off] [--max-wall SECONDS]\n"
       "bench_settle --prepare [--work DIR]\n"
       "bench_settle --run FILE.h5 --threads T --steps S [--max-wall SECONDS] [--no-audit] [--active-skin D]\n"
-      "             [--active-skin-max D] [--active-hot-steps K] [--pipeline-min N]\n"
+      "             [--active-skin-max D] [--active-hot-steps K] [--pipeline-min N] [--repeat R]\n"
+      "             [--warmup W]\n"
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
       "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
-      "workloads: dense20k dilute20k dense2k dense200k relax20k land20k");
+      "--repeat R: run the S steps R times from the workload's start, report the run of median wall time\n"
+      "--warmup W: W untimed steps before the timed S (in every repeat)\n"
+      "workloads: dense20k dilute20k dense2k dense200k relax20k land20k, and scan (the size scan: dense2k tiled\n"
+      "K x K for K = 1, 2, 3, 5, 7, 10, 14, 20; with --only, name it to run it)");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string work = "build-bench", results, only, run_file, traj_write, traj_check, newton = "on", source;
-  int reps = 3, threads = 0;
+  int reps = 3, threads = 0, repeat = 1;
+  std::int64_t warmup = 0;
   std::int64_t steps = 1000;
   double steps_scale = 1.0, tol = 1e-9, max_wall = 20, active_skin = -1, active_skin_max = -1,
          active_hot_steps = -1;  // < 0: SimOptions' default
@@ -1122,6 +1238,8 @@ int main(int argc, char** argv) {
       else if (a == "--run") run_file = val();
       else if (a == "--threads") threads = std::stoi(val());
       else if (a == "--steps") steps = std::stoll(val());
+      else if (a == "--repeat") repeat = std::stoi(val());
+      else if (a == "--warmup") warmup = std::stoll(val());
       else if (a == "--trajectory-write") traj_write = val();
       else if (a == "--trajectory-check") traj_check = val();
       else if (a == "--tol") tol = std::stod(val());
@@ -1139,7 +1257,7 @@ int main(int argc, char** argv) {
     if (threads <= 0) threads = omp_get_max_threads();
     if (!run_file.empty())
       return run_ours(run_file, threads, steps, max_wall, audit, active_skin, active_skin_max, active_hot_steps,
-                      pipeline_min);
+                      pipeline_min, repeat, warmup);
     if (!traj_check.empty()) return trajectory_check(traj_check, threads, tol, audit);
     if (!traj_write.empty()) return trajectory_write(traj_write, work, threads, source);
     if (prep_only) {
