@@ -5,10 +5,13 @@
 // Modes
 //   bench_settle [--work DIR] [--reps R] [--results FILE] [--only NAME] [--no-lammps] [--steps-scale X]
 //       the driver: prepares (or reuses) the workloads in DIR, runs every (workload, program, width) in a
-//       child process R times, interleaved, and prints the medians; writes FILE (Markdown) when given.
+//       child process R times, interleaved, and prints the medians; writes FILE (Markdown) when given. Then the
+//       size scan (dense2k tiled K x K, our 1-thread runs only); --only NAMES picks workloads, "scan" the scan.
 //   bench_settle --prepare [--work DIR]          only make the workload files
-//   bench_settle --run FILE.h5 --threads T --steps S [--no-audit] [--active-skin D]
+//   bench_settle --run FILE.h5 --threads T --steps S [--no-audit] [--active-skin D] [--repeat R] [--warmup W]
 //       child: time S steps of our simulator on a workload file; prints one "RESULT key=value ..." line.
+//       --repeat: the S steps R times, each from the file's start (R rounded up to odd); the median run is printed
+//       --warmup: W untimed steps before the timed S (first list builds and first touch of their memory)
 //       --no-audit: the scene key run.energy_audit = false (no energy audit, as LAMMPS: the like-for-like run)
 //       --active-skin: SimOptions::active_skin (the no-audit pair loop's active list; tuning only)
 //       --active-skin-max: SimOptions::active_skin_max (= --active-skin: a fixed active skin; tuning only)
@@ -346,9 +349,10 @@ dem::State tile(const dem::State& base, int k) {
 }
 
 // Scaling in N (the size scan of `make bench`): the dense2k pile tiled K × K. Every tile is an exact periodic copy,
-// so the pile height, the contacts per grain and the work per grain are the same at every N, and only the size of
-// the arrays changes: N = 2000 fits the 1 MiB L2 cache per core, N = 200000 (the same file as dense200k) and above
-// need several times the 32 MiB last-level cache.
+// so the pile height, the contacts per grain and the work per grain are the same at every N (the code path is
+// settle's at each size: sorting from SimOptions::sort_min, the pipelined step from pipeline_min). The grain and
+// pair data take ~0.7-0.8 kB per grain (peak RSS less the process's fixed ~16 MiB): N = 18000 fits the 32 MiB
+// last-level cache, N = 50000 does not; tiled10 holds the same grains as dense200k.
 // Every size runs the same 20 untimed and 200 timed steps from the same start, so every tile goes through the same
 // motion and the same list builds (the tiles stay copies up to rounding), and the first lists are built and their
 // memory touched before the clock starts; small piles repeat them (--repeat) to at least 2e7 particle-steps per
@@ -438,7 +442,11 @@ void prepare(const std::string& work, int threads) {
   const auto all = specs();
   auto ensure = [&](const Spec& sp) {
     const std::string path = workload_path(work, sp.name);
-    if (!workload_current(path)) {
+    // dense200k is tiled from dense2k: made again whenever dense2k is newer (so it stays equal to tiled10).
+    const std::string base2k = workload_path(work, "dense2k");
+    const bool stale_tiles = sp.name == "dense200k" && fs::exists(path) && fs::exists(base2k) &&
+                             fs::last_write_time(path) < fs::last_write_time(base2k);
+    if (!workload_current(path) || stale_tiles) {
       Workload w;
       w.notes["recipe"] = sp.what;
       w.mu = sp.mu;
@@ -488,24 +496,27 @@ long max_rss_kb() {
   return ru.ru_maxrss;
 }
 
-// With repeat > 1 the same steps are run that many times, each from the workload's start in a new simulation, and
-// the run with the median wall time is reported (short runs of small piles, timed without changing what they do).
+// With repeat > 1 the same steps are run that many times (rounded up to an odd count), each from the workload's start
+// in a new simulation (the file read again, untimed, so that no second copy of the state adds to the peak RSS), and
+// the run with the median rate is reported (short runs of small piles, timed without changing what they do).
 // warmup steps run untimed first (the first lists are built and their memory touched outside the timed loop).
 int run_ours(const std::string& file, int threads, std::int64_t steps, double max_wall, bool audit, double active_skin,
              double active_skin_max, double active_hot_steps, std::int64_t pipeline_min, int repeat,
              std::int64_t warmup) {
   omp_set_num_threads(threads);
-  const Workload w = load_workload(file);
+  Workload w = load_workload(file);
   dem::Scene sc = bench_scene(w.state.n, w.state.box.lx, w.state.box.ly, w.mu);
   sc.energy_audit = audit;
+  repeat = std::max(1, repeat) | 1;
   dem::SimOptions options;
   if (active_skin >= 0) options.active_skin = active_skin;
   if (active_skin_max >= 0) options.active_skin_max = active_skin_max;
   if (active_hot_steps >= 0) options.active_hot_steps = active_hot_steps;
   if (pipeline_min >= 0) options.pipeline_min = pipeline_min;
-  std::vector<std::pair<double, std::string>> runs;  // wall time, RESULT line
-  for (int rep = 0; rep < std::max(1, repeat); ++rep) {
-    auto sim = dem::make_simulation(sc, dem::State(w.state), options);
+  std::vector<std::pair<double, std::string>> runs;  // rate, RESULT line
+  for (int rep = 0; rep < repeat; ++rep) {
+    if (rep > 0) w = load_workload(file);
+    auto sim = dem::make_simulation(sc, std::move(w.state), options);
     for (std::int64_t k = 0; k < warmup; ++k) sim->step();
     const auto t_before = sim->timing();
     const auto builds0 = sim->neighbors().builds;
@@ -531,19 +542,18 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
     std::snprintf(
         line, sizeof line,
         "RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
-        "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld active_skin=%.4g "
-        "repeat=%d\n",
+        "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld active_skin=%.4g",
         wall, n * static_cast<double>(done) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
         t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
         static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(),
         omp_get_max_threads(), static_cast<long long>(done), audit ? 1 : 0,
         static_cast<long long>(t.active_builds - t_before.active_builds),
-        static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps), t.active_skin, std::max(1, repeat));
-    runs.emplace_back(wall, line);
+        static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps), t.active_skin);
+    runs.emplace_back(n * static_cast<double>(done) / wall, line);
     if (done < steps) break;  // out of wall time: no more repeats
   }
   std::sort(runs.begin(), runs.end());
-  std::fputs(runs[(runs.size() - 1) / 2].second.c_str(), stdout);
+  std::printf("%s runs=%zu\n", runs[(runs.size() - 1) / 2].second.c_str(), runs.size());
   return 0;
 }
 
@@ -884,7 +894,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   }
 
   // The size scan: 1 thread without the audit (what the figure profiles run), every size in each repetition, on that
-  // repetition's CPU, so that drifts of the machine's speed hit all sizes alike.
+  // repetition's CPU, so that the ratios within a repetition compare sizes on one CPU.
   struct ScanRow {
     int tiles = 0;
     std::int64_t n = 0, steps = 0;
@@ -899,12 +909,19 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       sr.tiles = k;
       sr.n = 2000LL * k * k;
       sr.steps = std::max<std::int64_t>(20, std::llround(static_cast<double>(kScanSteps) * steps_scale));
-      sr.repeat = static_cast<int>(std::max(
-          1.0, std::ceil(kScanMinWork * steps_scale / (static_cast<double>(sr.n) * static_cast<double>(sr.steps)))));
+      sr.repeat =
+          static_cast<int>(std::max(1.0, std::ceil(kScanMinWork * steps_scale /
+                                                   (static_cast<double>(sr.n) * static_cast<double>(sr.steps))))) |
+          1;  // odd, as the child makes it: a true median
       scan.push_back(sr);
     }
-    for (int rep = 0; rep < reps; ++rep)
-      for (auto& sr : scan) {
+    // Odd repetitions go from the largest size down, so that a drift of the machine's speed during a repetition
+    // (~30 s) tilts the ratios one way in one repetition and the other way in the next.
+    // At least 5 repetitions: single ~1 s runs here swing by ±15%, and the ratios of interest are ~10%.
+    const int scan_reps = std::max(reps, 5);
+    for (int rep = 0; rep < scan_reps; ++rep)
+      for (std::size_t q = 0; q < scan.size(); ++q) {
+        ScanRow& sr = scan[rep % 2 == 0 ? q : scan.size() - 1 - q];
         const std::string log =
             work + "/logs/scan_tiled" + std::to_string(sr.tiles) + "_" + std::to_string(rep) + ".log";
         auto r = run_child({self, "--run", scan_path(work, sr.tiles), "--threads", "1", "--steps",
@@ -988,25 +1005,39 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       << fmt("%.1f MB", med(r.lmp1, "mem_mb")) << " |\n";
   t << "\n| workload | load average before | after |\n|---|---|---|\n";
   for (const auto& r : rows) t << "| " << r.spec.name << " | " << r.load_before << " | " << r.load_after << " |\n";
+  // Ratio of scan size a to scan size b: the median over repetitions of the ratio within each repetition (both runs
+  // on that repetition's CPU).
+  auto scan_ratio = [&scan](std::size_t a, std::size_t b) {
+    std::vector<double> q;
+    for (std::size_t r = 0; r < std::min(scan[a].pss.size(), scan[b].pss.size()); ++r)
+      q.push_back(scan[a].pss[r] / scan[b].pss[r]);
+    return median(q);
+  };
+  std::size_t k18 = 0;  // the first size pipelined like the larger ones (N = 18000)
+  for (std::size_t k = 0; k < scan.size(); ++k)
+    if (scan[k].n >= 18000) {
+      k18 = k;
+      break;
+    }
   if (!scan.empty()) {
     t << "\n### Size scan: the dense2k pile tiled K x K, 1 thread, audit off\n\n"
          "| tiles | N | timed steps x runs per repetition | particle-steps/s (median) | per repetition | vs N = 2000 | "
-         "peak "
-         "RSS | RSS per grain |\n|---:|---:|---:|---:|---|---:|---:|---:|\n";
-    const double p0 = median(scan.front().pss);
-    for (const auto& sr : scan) {
+         "vs N = 18000 | peak RSS | RSS per grain |\n|---:|---:|---:|---:|---|---:|---:|---:|---:|\n";
+    for (std::size_t k = 0; k < scan.size(); ++k) {
+      const ScanRow& sr = scan[k];
       std::string each;
-      for (std::size_t k = 0; k < sr.pss.size(); ++k) each += (k ? ", " : "") + fmt("%.3e", sr.pss[k]);
+      for (std::size_t r = 0; r < sr.pss.size(); ++r) each += (r ? ", " : "") + fmt("%.3e", sr.pss[r]);
       t << "| " << sr.tiles << " x " << sr.tiles << " | " << sr.n << " | " << sr.steps << " x " << sr.repeat << " | "
-        << fmt("%.3e", median(sr.pss)) << " | " << each << " | " << fmt("%.2f", median(sr.pss) / p0) << " | "
-        << fmt("%.1f MiB", sr.rss_kb / 1024.0) << " | " << fmt("%.0f B", sr.rss_kb * 1024.0 / static_cast<double>(sr.n))
-        << " |\n";
+        << fmt("%.3e", median(sr.pss)) << " | " << each << " | " << fmt("%.2f", scan_ratio(k, 0)) << " | "
+        << fmt("%.2f", scan_ratio(k, k18)) << " | " << fmt("%.1f MiB", sr.rss_kb / 1024.0) << " | "
+        << fmt("%.0f B", sr.rss_kb * 1024.0 / static_cast<double>(sr.n)) << " |\n";
     }
     t << "\nEvery tile is a periodic copy of the same N = 2000 pile (44 d high) and every size runs the same steps "
-         "from the same start, so the work per grain is the same at every N; only the size of the arrays changes. "
-         "A repetition's figure is the median of its runs (`--repeat`). Below N = 4096 grains are not re-sorted and "
-         "below 8192 the step is not pipelined (`SimOptions::sort_min`, `pipeline_min`): each size runs what settle "
-         "runs at that size.\n";
+         "from the same start, so the work per grain is the same at every N. The code path is settle's at each "
+         "size: grains are re-sorted from N = 4096 and the step is pipelined from N = 8192 (`SimOptions::sort_min`, "
+         "`pipeline_min`), so N = 18000 is the smallest size on the larger sizes' path. A repetition's figure is the "
+         "median of its runs (`--repeat`); the ratios are medians over the repetitions of ratios within one "
+         "repetition (both sizes on the same CPU). Peak RSS includes the process's fixed ~16 MiB.\n";
   }
 
   // Goals of issue 6.
@@ -1084,12 +1115,15 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   if (scan.size() >= 2) {
     // The same ratio on the size scan (one pile at every size), and the step between each size and the next, so
     // that a fall confined to where the arrays leave the caches can be told from a cost growing with N throughout.
-    g << "- linear in N, size scan (the dense2k pile tiled, 1 thread, audit off): particle-steps/s vs N = 2000:";
-    const double p0 = median(scan.front().pss);
-    for (const auto& sr : scan) g << " N=" << sr.n << " " << fmt("%.2f", median(sr.pss) / p0) << ";";
+    g << "- linear in N, size scan (the dense2k pile tiled, 1 thread, audit off; medians of same-CPU ratios): "
+         "particle-steps/s vs N = 2000:";
+    for (std::size_t k = 0; k < scan.size(); ++k)
+      g << " N=" << scan[k].n << " " << fmt("%.2f", scan_ratio(k, 0)) << ";";
+    g << " vs N = " << scan[k18].n << " (the same code path):";
+    for (std::size_t k = k18; k < scan.size(); ++k)
+      g << " N=" << scan[k].n << " " << fmt("%.2f", scan_ratio(k, k18)) << ";";
     g << " each size vs the one before:";
-    for (std::size_t k = 1; k < scan.size(); ++k)
-      g << (k > 1 ? ", " : " ") << fmt("%.2f", median(scan[k].pss) / median(scan[k - 1].pss));
+    for (std::size_t k = 1; k < scan.size(); ++k) g << (k > 1 ? ", " : " ") << fmt("%.2f", scan_ratio(k, k - 1));
     g << "\n";
   }
 
