@@ -352,7 +352,7 @@ dem::State tile(const dem::State& base, int k) {
 // so the pile height, the contacts per grain and the work per grain are the same at every N (the code path is
 // settle's at each size: sorting from SimOptions::sort_min, the pipelined step from pipeline_min). The grain and
 // pair data take ~0.7-0.8 kB per grain (peak RSS less the process's fixed ~16 MiB): N = 18000 fits the 32 MiB
-// last-level cache, N = 50000 does not; tiled10 holds the same grains as dense200k.
+// last-level cache, N = 50000 does not. K = 10 is the dense200k file.
 // Every size runs the same 20 untimed and 200 timed steps from the same start, so every tile goes through the same
 // motion and the same list builds (the tiles stay copies up to rounding), and the first lists are built and their
 // memory touched before the clock starts; small piles repeat them (--repeat) to at least 2e7 particle-steps per
@@ -362,7 +362,15 @@ constexpr std::int64_t kScanSteps = 200;  // timed, before --steps-scale
 constexpr std::int64_t kScanWarmup = 20;
 constexpr double kScanMinWork = 2e7;  // particle-steps per run, before --steps-scale
 
-std::string scan_path(const std::string& work, int k) { return work + "/tiled" + std::to_string(k) + ".h5"; }
+// The 10 x 10 tiling is dense200k itself (tile() renumbers with a fixed seed, so the file would be the same grains).
+std::string scan_path(const std::string& work, int k) {
+  return k == 10 ? work + "/dense200k.h5" : work + "/tiled" + std::to_string(k) + ".h5";
+}
+
+// A file tiled from `base` is current when its recipe version is and it is not older than `base`.
+bool tiling_current(const std::string& path, const std::string& base) {
+  return workload_current(path) && fs::last_write_time(path) >= fs::last_write_time(base);
+}
 
 dem::State dilute_gas(std::int64_t n, double cell) {
   dem::Scene sc = bench_scene(n, cell, cell);
@@ -442,11 +450,10 @@ void prepare(const std::string& work, int threads) {
   const auto all = specs();
   auto ensure = [&](const Spec& sp) {
     const std::string path = workload_path(work, sp.name);
-    // dense200k is tiled from dense2k: made again whenever dense2k is newer (so it stays equal to tiled10).
-    const std::string base2k = workload_path(work, "dense2k");
-    const bool stale_tiles = sp.name == "dense200k" && fs::exists(path) && fs::exists(base2k) &&
-                             fs::last_write_time(path) < fs::last_write_time(base2k);
-    if (!workload_current(path) || stale_tiles) {
+    // dense200k is tiled from dense2k (made before it, below): made again whenever dense2k is newer.
+    const bool current =
+        sp.name == "dense200k" ? tiling_current(path, workload_path(work, "dense2k")) : workload_current(path);
+    if (!current) {
       Workload w;
       w.notes["recipe"] = sp.what;
       w.mu = sp.mu;
@@ -475,11 +482,11 @@ void prepare(const std::string& work, int threads) {
   for (const auto& name : {"dense2k", "dense20k", "dilute20k", "dense200k", "relax20k", "land20k"})
     for (const auto& sp : all)
       if (sp.name == name) ensure(sp);
-  // The size scan's piles, rewritten whenever dense2k is newer.
+  // The size scan's other piles, likewise.
   const std::string base = workload_path(work, "dense2k");
   for (int k : kScanTiles) {
     const std::string path = scan_path(work, k);
-    if (workload_current(path) && fs::last_write_time(path) >= fs::last_write_time(base)) continue;
+    if (k == 10 || tiling_current(path, base)) continue;
     Workload w;
     w.state = tile(load_workload(base).state, k);
     w.notes["recipe"] =
@@ -537,19 +544,18 @@ int run_ours(const std::string& file, int threads, std::int64_t steps, double ma
     }
     wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto t = sim->timing();
-    const double n = static_cast<double>(sim->state().n);
+    const double n = static_cast<double>(sim->state().n), pss = n * static_cast<double>(done) / wall;
     char line[1024];
     std::snprintf(
         line, sizeof line,
         "RESULT wall=%.6f pss=%.6g nbr=%.6f frc=%.6f int=%.6f rebuilds=%lld contacts=%lld pairs=%zu "
         "ke=%.6g rss_kb=%ld threads=%d steps=%lld audit=%d active_builds=%lld pipelined=%lld active_skin=%.4g",
-        wall, n * static_cast<double>(done) / wall, t.neighbor - t_before.neighbor, t.forces - t_before.forces,
-        t.integration - t_before.integration, static_cast<long long>(sim->neighbors().builds - builds0),
-        static_cast<long long>(sim->contact_count()), sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(),
-        omp_get_max_threads(), static_cast<long long>(done), audit ? 1 : 0,
-        static_cast<long long>(t.active_builds - t_before.active_builds),
+        wall, pss, t.neighbor - t_before.neighbor, t.forces - t_before.forces, t.integration - t_before.integration,
+        static_cast<long long>(sim->neighbors().builds - builds0), static_cast<long long>(sim->contact_count()),
+        sim->neighbors().size(), sim->kinetic_energy(), max_rss_kb(), omp_get_max_threads(),
+        static_cast<long long>(done), audit ? 1 : 0, static_cast<long long>(t.active_builds - t_before.active_builds),
         static_cast<long long>(t.pipelined_steps - t_before.pipelined_steps), t.active_skin);
-    runs.emplace_back(n * static_cast<double>(done) / wall, line);
+    runs.emplace_back(pss, line);
     if (done < steps) break;  // out of wall time: no more repeats
   }
   std::sort(runs.begin(), runs.end());
@@ -1013,16 +1019,13 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       q.push_back(scan[a].pss[r] / scan[b].pss[r]);
     return median(q);
   };
-  std::size_t k18 = 0;  // the first size pipelined like the larger ones (N = 18000)
-  for (std::size_t k = 0; k < scan.size(); ++k)
-    if (scan[k].n >= 18000) {
-      k18 = k;
-      break;
-    }
+  std::size_t k18 = 0;  // the first size on the larger sizes' code path, pipelined (N = 18000)
+  while (k18 + 1 < scan.size() && scan[k18].n < dem::SimOptions{}.pipeline_min) ++k18;
   if (!scan.empty()) {
     t << "\n### Size scan: the dense2k pile tiled K x K, 1 thread, audit off\n\n"
          "| tiles | N | timed steps x runs per repetition | particle-steps/s (median) | per repetition | vs N = 2000 | "
-         "vs N = 18000 | peak RSS | RSS per grain |\n|---:|---:|---:|---:|---|---:|---:|---:|---:|\n";
+         "vs N = "
+      << scan[k18].n << " | peak RSS | RSS per grain |\n|---:|---:|---:|---:|---|---:|---:|---:|---:|\n";
     for (std::size_t k = 0; k < scan.size(); ++k) {
       const ScanRow& sr = scan[k];
       std::string each;
@@ -1230,7 +1233,7 @@ void usage() {
       "bench_settle --trajectory-write REF.h5 [--work DIR] [--threads T]\n"
       "bench_settle --trajectory-check REF.h5 [--threads T] [--tol 1e-9] [--no-audit]\n"
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
-      "--repeat R: run the S steps R times from the workload's start, report the run of median wall time\n"
+      "--repeat R: run the S steps R times from the workload's start, report the run of median rate\n"
       "--warmup W: W untimed steps before the timed S (in every repeat)\n"
       "workloads: dense20k dilute20k dense2k dense200k relax20k land20k, and scan (the size scan: dense2k tiled\n"
       "K x K for K = 1, 2, 3, 5, 7, 10, 14, 20; with --only, name it to run it)");
