@@ -6,7 +6,8 @@
 //   bench_settle [--work DIR] [--reps R] [--results FILE] [--only NAME] [--no-lammps] [--steps-scale X]
 //       the driver: prepares (or reuses) the workloads in DIR, runs every (workload, program, width) in a
 //       child process R times, interleaved, and prints the medians; writes FILE (Markdown) when given. Then the
-//       size scan (dense2k tiled K x K, our 1-thread runs only); --only NAMES picks workloads, "scan" the scan.
+//       size scans (dense2k tiled K x K, and stacked K times in z; our 1-thread runs only); --only NAMES picks
+//       workloads, "scan" the scans.
 //   bench_settle --prepare [--work DIR]          only make the workload files
 //   bench_settle --run FILE.h5 --threads T --steps S [--no-audit] [--active-skin D] [--repeat R] [--warmup W]
 //       child: time S steps of our simulator on a workload file; prints one "RESULT key=value ..." line.
@@ -322,6 +323,18 @@ dem::State settle_pile(std::int64_t n, double cell, int threads, double mu = 0.5
   return s;
 }
 
+// Grain numbering uncorrelated with position, as in a pile settled from the random gas (copy-major order would
+// keep each copy's 2000 grains together in memory and flatter the cache behaviour at large N). A fixed permutation.
+void renumber(dem::State& s) {
+  dem::Rng rng(1, 99);
+  for (std::size_t i = s.pos.size() - 1; i > 0; --i) {
+    const std::size_t r = static_cast<std::size_t>(rng.next_u64() % (i + 1));
+    std::swap(s.pos[i], s.pos[r]);
+    std::swap(s.vel[i], s.vel[r]);
+    std::swap(s.omega[i], s.omega[r]);
+  }
+}
+
 dem::State tile(const dem::State& base, int k) {
   dem::State s;
   s.box = {base.box.lx * k, base.box.ly * k};
@@ -336,15 +349,32 @@ dem::State tile(const dem::State& base, int k) {
       for (const auto& b : base.bed) s.bed.push_back(b + off);
     }
   s.n = static_cast<std::int64_t>(s.pos.size());
-  // Grain numbering uncorrelated with position, as in a pile settled from the random gas (tile-major order
-  // would keep each tile's 2000 grains together in memory and flatter the cache behaviour at large N).
-  dem::Rng rng(1, 99);
-  for (std::size_t i = s.pos.size() - 1; i > 0; --i) {
-    const std::size_t r = static_cast<std::size_t>(rng.next_u64() % (i + 1));
-    std::swap(s.pos[i], s.pos[r]);
-    std::swap(s.vel[i], s.vel[r]);
-    std::swap(s.omega[i], s.omega[r]);
+  renumber(s);
+  return s;
+}
+
+// The pile stacked k times in z, each copy on its own copy of the bed, the copies 2 d apart (bed sphere centres
+// 2 d above the copy below's highest grain, so no pair crosses between copies and each copy rests on its bed as
+// the pile does). The cross-section, and with it the grains per layer of height, stays that of the base pile while
+// N grows.
+dem::State stack(const dem::State& base, int k) {
+  double zmax = -INFINITY, zbed = INFINITY;
+  for (const auto& p : base.pos) zmax = std::max(zmax, p.z);
+  for (const auto& b : base.bed) zbed = std::min(zbed, b.z);
+  const double dz = zmax - zbed + 2.0;
+  dem::State s;
+  s.box = base.box;
+  for (int c = 0; c < k; ++c) {
+    const Vec3 off{0, 0, c * dz};
+    for (std::size_t i = 0; i < base.pos.size(); ++i) {
+      s.pos.push_back(base.pos[i] + off);
+      s.vel.push_back(base.vel[i]);
+      s.omega.push_back(base.omega[i]);
+    }
+    for (const auto& b : base.bed) s.bed.push_back(b + off);
   }
+  s.n = static_cast<std::int64_t>(s.pos.size());
+  renumber(s);
   return s;
 }
 
@@ -358,12 +388,16 @@ dem::State tile(const dem::State& base, int k) {
 // memory touched before the clock starts; small piles repeat them (--repeat) to at least 2e7 particle-steps per
 // timed run.
 constexpr int kScanTiles[] = {1, 2, 3, 5, 7, 10, 14, 20};
+// The second scan: the same pile stacked K times (stack()), the same N at K = tiles², with the cross-section of
+// N = 2000 (6.32 × 6.32 d, ~45 grains per d of height) at every N. Its K = 1 is the tiled scan's.
+constexpr int kScanStacks[] = {4, 9, 25, 49, 100, 400};
 constexpr std::int64_t kScanSteps = 200;  // timed, before --steps-scale
 constexpr std::int64_t kScanWarmup = 20;
 constexpr double kScanMinWork = 2e7;  // particle-steps per run, before --steps-scale
 
 // The 10 x 10 tiling is dense200k itself (tile() renumbers with a fixed seed, so the file would be the same grains).
-std::string scan_path(const std::string& work, int k) {
+std::string scan_path(const std::string& work, int k, bool stacked = false) {
+  if (stacked) return work + "/stacked" + std::to_string(k) + ".h5";
   return k == 10 ? work + "/dense200k.h5" : work + "/tiled" + std::to_string(k) + ".h5";
 }
 
@@ -491,6 +525,15 @@ void prepare(const std::string& work, int threads) {
     w.state = tile(load_workload(base).state, k);
     w.notes["recipe"] =
         "dense2k tiled " + std::to_string(k) + " x " + std::to_string(k) + ", grains renumbered at random";
+    save_workload(path, w);
+  }
+  for (int k : kScanStacks) {
+    const std::string path = scan_path(work, k, true);
+    if (tiling_current(path, base)) continue;
+    Workload w;
+    w.state = stack(load_workload(base).state, k);
+    w.notes["recipe"] = "dense2k stacked " + std::to_string(k) + " times in z, each copy on its own bed, 2 d apart, " +
+                        "grains renumbered at random";
     save_workload(path, w);
   }
 }
@@ -902,7 +945,8 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   // The size scan: 1 thread without the audit (what the figure profiles run), every size in each repetition, on that
   // repetition's CPU, so that the ratios within a repetition compare sizes on one CPU.
   struct ScanRow {
-    int tiles = 0;
+    int tiles = 0;         // K of K × K tiles, or K copies when stacked
+    bool stacked = false;  // kScanStacks (a fixed cross-section) instead of kScanTiles
     std::int64_t n = 0, steps = 0;
     int repeat = 1;
     std::vector<double> pss;
@@ -910,17 +954,20 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   };
   std::vector<ScanRow> scan;
   if (only.empty() || only.find("scan") != std::string::npos) {
-    for (int k : kScanTiles) {
+    auto add = [&](int k, bool stacked) {
       ScanRow sr;
       sr.tiles = k;
-      sr.n = 2000LL * k * k;
+      sr.stacked = stacked;
+      sr.n = stacked ? 2000LL * k : 2000LL * k * k;
       sr.steps = std::max<std::int64_t>(20, std::llround(static_cast<double>(kScanSteps) * steps_scale));
       sr.repeat =
           static_cast<int>(std::max(1.0, std::ceil(kScanMinWork * steps_scale /
                                                    (static_cast<double>(sr.n) * static_cast<double>(sr.steps))))) |
           1;  // odd, as the child makes it: a true median
       scan.push_back(sr);
-    }
+    };
+    for (int k : kScanTiles) add(k, false);
+    for (int k : kScanStacks) add(k, true);
     // Odd repetitions go from the largest size down, so that a drift of the machine's speed during a repetition
     // (~30 s) tilts the ratios one way in one repetition and the other way in the next.
     // At least 5 repetitions: single ~1 s runs here swing by ±15%, and the ratios of interest are ~10%.
@@ -928,9 +975,9 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     for (int rep = 0; rep < scan_reps; ++rep)
       for (std::size_t q = 0; q < scan.size(); ++q) {
         ScanRow& sr = scan[rep % 2 == 0 ? q : scan.size() - 1 - q];
-        const std::string log =
-            work + "/logs/scan_tiled" + std::to_string(sr.tiles) + "_" + std::to_string(rep) + ".log";
-        auto r = run_child({self, "--run", scan_path(work, sr.tiles), "--threads", "1", "--steps",
+        const std::string log = work + "/logs/scan_" + (sr.stacked ? "stacked" : "tiled") + std::to_string(sr.tiles) +
+                                "_" + std::to_string(rep) + ".log";
+        auto r = run_child({self, "--run", scan_path(work, sr.tiles, sr.stacked), "--threads", "1", "--steps",
                             std::to_string(sr.steps), "--repeat", std::to_string(sr.repeat), "--warmup",
                             std::to_string(kScanWarmup), "--max-wall", std::to_string(max_wall), "--no-audit"},
                            log, {}, cpu_of(rep));
@@ -941,8 +988,8 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         }
         sr.pss.push_back(kv["pss"]);
         sr.rss_kb = std::max(sr.rss_kb, r.rss_kb);
-        std::fprintf(stderr, "bench: scan N=%-7lld ours   1 thread  no audit  rep %d: %.3e particle-steps/s\n",
-                     static_cast<long long>(sr.n), rep + 1, kv["pss"]);
+        std::fprintf(stderr, "bench: scan %s N=%-7lld ours   1 thread  no audit  rep %d: %.3e particle-steps/s\n",
+                     sr.stacked ? "stacked" : "tiled  ", static_cast<long long>(sr.n), rep + 1, kv["pss"]);
       }
   }
 
@@ -1019,28 +1066,52 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       q.push_back(scan[a].pss[r] / scan[b].pss[r]);
     return median(q);
   };
-  std::size_t k18 = 0;  // the first size on the larger sizes' code path, pipelined (N = 18000)
-  while (k18 + 1 < scan.size() && scan[k18].n < dem::SimOptions{}.pipeline_min) ++k18;
-  if (!scan.empty()) {
-    t << "\n### Size scan: the dense2k pile tiled K x K, 1 thread, audit off\n\n"
-         "| tiles | N | timed steps x runs per repetition | particle-steps/s (median) | per repetition | vs N = 2000 | "
+  // The two scans as lists of indices into `scan`, each from N = 2000 (the tiled scan's K = 1, shared), and in
+  // each the first size on the larger sizes' code path, pipelined (N = 18000).
+  std::vector<std::size_t> tiled_ix, stacked_ix;
+  for (std::size_t k = 0; k < scan.size(); ++k) (scan[k].stacked ? stacked_ix : tiled_ix).push_back(k);
+  if (!tiled_ix.empty() && !stacked_ix.empty()) stacked_ix.insert(stacked_ix.begin(), tiled_ix.front());
+  auto first_pipelined = [&](const std::vector<std::size_t>& ix) {
+    std::size_t q = 0;
+    while (q + 1 < ix.size() && scan[ix[q]].n < dem::SimOptions{}.pipeline_min) ++q;
+    return q;
+  };
+  auto scan_table = [&](const std::vector<std::size_t>& ix, const std::string& title, const std::string& col) {
+    if (ix.empty()) return;
+    const std::size_t q18 = first_pipelined(ix);
+    t << "\n### " << title << "\n\n| " << col
+      << " | N | timed steps x runs per repetition | particle-steps/s (median) | per repetition | vs N = 2000 | "
          "vs N = "
-      << scan[k18].n << " | peak RSS | RSS per grain |\n|---:|---:|---:|---:|---|---:|---:|---:|---:|\n";
-    for (std::size_t k = 0; k < scan.size(); ++k) {
-      const ScanRow& sr = scan[k];
+      << scan[ix[q18]].n << " | peak RSS | RSS per grain |\n|---:|---:|---:|---:|---|---:|---:|---:|---:|\n";
+    for (std::size_t q = 0; q < ix.size(); ++q) {
+      const ScanRow& sr = scan[ix[q]];
       std::string each;
       for (std::size_t r = 0; r < sr.pss.size(); ++r) each += (r ? ", " : "") + fmt("%.3e", sr.pss[r]);
-      t << "| " << sr.tiles << " x " << sr.tiles << " | " << sr.n << " | " << sr.steps << " x " << sr.repeat << " | "
-        << fmt("%.3e", median(sr.pss)) << " | " << each << " | " << fmt("%.2f", scan_ratio(k, 0)) << " | "
-        << fmt("%.2f", scan_ratio(k, k18)) << " | " << fmt("%.1f MiB", sr.rss_kb / 1024.0) << " | "
+      const std::string shape = sr.stacked ? std::to_string(sr.tiles) + " copies"
+                                           : std::to_string(sr.tiles) + " x " + std::to_string(sr.tiles);
+      t << "| " << shape << " | " << sr.n << " | " << sr.steps << " x " << sr.repeat << " | "
+        << fmt("%.3e", median(sr.pss)) << " | " << each << " | " << fmt("%.2f", scan_ratio(ix[q], ix[0])) << " | "
+        << fmt("%.2f", scan_ratio(ix[q], ix[q18])) << " | " << fmt("%.1f MiB", sr.rss_kb / 1024.0) << " | "
         << fmt("%.0f B", sr.rss_kb * 1024.0 / static_cast<double>(sr.n)) << " |\n";
     }
+  };
+  if (!scan.empty()) {
+    scan_table(tiled_ix, "Size scan: the dense2k pile tiled K x K, 1 thread, audit off", "tiles");
     t << "\nEvery tile is a periodic copy of the same N = 2000 pile (44 d high) and every size runs the same steps "
          "from the same start, so the work per grain is the same at every N. The code path is settle's at each "
          "size: grains are re-sorted from N = 4096 and the step is pipelined from N = 8192 (`SimOptions::sort_min`, "
          "`pipeline_min`), so N = 18000 is the smallest size on the larger sizes' path. A repetition's figure is the "
          "median of its runs (`--repeat`); the ratios are medians over the repetitions of ratios within one "
          "repetition (both sizes on the same CPU). Peak RSS includes the process's fixed ~16 MiB.\n";
+    scan_table(stacked_ix, "The same pile stacked K times in z: N grows at a fixed cross-section (6.32 x 6.32 d)",
+               "stack");
+    if (!stacked_ix.empty())
+      t << "\nEach copy rests on its own copy of the bed, 2 d above the copy below, so no pair crosses between "
+           "copies; the same steps, runs and ratios as the tiled scan, in the same repetitions (its N = 2000 row is "
+           "the tiled scan's). In the pipelined step (integrator.cpp) a grain is drifted when the first pair that "
+           "reads it is computed and kicked when its last pair is, so what it keeps in cache between the two is "
+           "about one layer of the pile (the partners one diameter up in the grains' z-major storage order): ~45 "
+           "grains here at every N, against ~45 K^2 in the tiled scan.\n";
   }
 
   // Goals of issue 6.
@@ -1115,20 +1186,25 @@ int driver(const std::string& self, const std::string& work, int reps, const std
         << fmt("%.3e", c2) << ", N=20000 " << fmt("%.3e", c20) << ", N=200000 " << fmt("%.3e", c200)
         << "; 200000 vs 2000: " << fmt("%.2f", c200 / c2) << "\n";
   }
-  if (scan.size() >= 2) {
-    // The same ratio on the size scan (one pile at every size), and the step between each size and the next, so
-    // that a fall confined to where the arrays leave the caches can be told from a cost growing with N throughout.
-    g << "- linear in N, size scan (the dense2k pile tiled, 1 thread, audit off; medians of same-CPU ratios): "
-         "particle-steps/s vs N = 2000:";
-    for (std::size_t k = 0; k < scan.size(); ++k)
-      g << " N=" << scan[k].n << " " << fmt("%.2f", scan_ratio(k, 0)) << ";";
-    g << " vs N = " << scan[k18].n << " (the same code path):";
-    for (std::size_t k = k18; k < scan.size(); ++k)
-      g << " N=" << scan[k].n << " " << fmt("%.2f", scan_ratio(k, k18)) << ";";
+  auto scan_goal = [&](const std::vector<std::size_t>& ix, const std::string& what) {
+    if (ix.size() < 2) return;
+    const std::size_t q18 = first_pipelined(ix);
+    g << "- linear in N, " << what
+      << " (1 thread, audit off; medians of same-CPU ratios): particle-steps/s vs N = 2000:";
+    for (std::size_t q = 0; q < ix.size(); ++q)
+      g << " N=" << scan[ix[q]].n << " " << fmt("%.2f", scan_ratio(ix[q], ix[0])) << ";";
+    g << " vs N = " << scan[ix[q18]].n << " (the same code path):";
+    for (std::size_t q = q18; q < ix.size(); ++q)
+      g << " N=" << scan[ix[q]].n << " " << fmt("%.2f", scan_ratio(ix[q], ix[q18])) << ";";
     g << " each size vs the one before:";
-    for (std::size_t k = 1; k < scan.size(); ++k) g << (k > 1 ? ", " : " ") << fmt("%.2f", scan_ratio(k, k - 1));
+    for (std::size_t q = 1; q < ix.size(); ++q) g << (q > 1 ? ", " : " ") << fmt("%.2f", scan_ratio(ix[q], ix[q - 1]));
     g << "\n";
-  }
+  };
+  // The same ratio on the size scan (one pile at every size), and the step between each size and the next, so that
+  // a fall confined to where the arrays leave the caches can be told from a cost growing with N throughout; then at
+  // a fixed cross-section, which tells a cost set by N from one set by the pile's width.
+  scan_goal(tiled_ix, "size scan (the dense2k pile tiled K x K)");
+  scan_goal(stacked_ix, "at a fixed cross-section (the dense2k pile stacked K times)");
 
   const std::string machine = "nproc " + sh("nproc") +
                               ", CPU: " + sh("grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'") + ", " +
@@ -1235,8 +1311,9 @@ void usage() {
       "--no-audit: run.energy_audit = false (no energy audit; the driver runs both)\n"
       "--repeat R: run the S steps R times from the workload's start, report the run of median rate\n"
       "--warmup W: W untimed steps before the timed S (in every repeat)\n"
-      "workloads: dense20k dilute20k dense2k dense200k relax20k land20k, and scan (the size scan: dense2k tiled\n"
-      "K x K for K = 1, 2, 3, 5, 7, 10, 14, 20; with --only, name it to run it)");
+      "workloads: dense20k dilute20k dense2k dense200k relax20k land20k, and scan (the size scans: dense2k tiled\n"
+      "K x K for K = 1, 2, 3, 5, 7, 10, 14, 20, and stacked K times in z for K = 4, 9, 25, 49, 100, 400; with\n"
+      "--only, name it to run it)");
 }
 
 }  // namespace
