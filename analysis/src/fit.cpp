@@ -122,9 +122,10 @@ FitResult run_fit(const std::string& model_name, const std::vector<std::string>&
   double chi2 = 0;
   gsl_blas_ddot(f, f, &chi2);
   if (status != GSL_SUCCESS) {
-    // "No progress" also happens at an exact optimum with tight tolerances; accept it only if the gradient vanishes.
-    // The driver reports GSL_EMAXITER with info = GSL_ENOPROG when the very first step cannot improve (a start at
-    // the optimum, as with the grid-plus-linear initial guesses of linear sub-problems).
+    // "No progress" also happens at an exact optimum with tight tolerances; accept it only if the point is
+    // stationary. The driver reports GSL_EMAXITER with info = GSL_ENOPROG when the very first step cannot improve (a
+    // start at the optimum, as with the grid-plus-linear initial guesses of linear sub-problems, or the Poisson
+    // fit's last reweighting rounds).
     bool stationary = false;
     if (status == GSL_ENOPROG || (status == GSL_EMAXITER && info == GSL_ENOPROG)) {
       stationary = true;
@@ -133,6 +134,26 @@ FitResult run_fit(const std::string& model_name, const std::vector<std::string>&
         for (std::size_t i = 0; i < n; ++i) g += gsl_matrix_get(J, i, k) * gsl_vector_get(f, i);
         if (std::abs(g) * std::max(1.0, std::abs(gsl_vector_get(x, k))) > 1e-6 * std::max(1.0, chi2))
           stationary = false;
+      }
+      // The gradient test above depends on the data's scale: with well-filled bins (large weights) a start within
+      // 1e-10 of the optimum has a gradient above it although no step can lower χ² by more than rounding. The
+      // scale-free test: the Gauss-Newton step's decrease of χ², i.e. the squared norm of the weighted residuals'
+      // projection onto the span of the Jacobian's columns (JᵀJ)⁻¹ of Jᵀf, is below 1e-10 χ² (a step of order
+      // 1e-5 σ per parameter or less).
+      if (!stationary) {
+        std::unique_ptr<gsl_matrix, GslFree> U(gsl_matrix_alloc(n, p)), Vt(gsl_matrix_alloc(p, p));
+        std::unique_ptr<gsl_vector, GslFree> sv(gsl_vector_alloc(p)), tmp(gsl_vector_alloc(p));
+        gsl_matrix_memcpy(U.get(), J);
+        if (gsl_linalg_SV_decomp(U.get(), Vt.get(), sv.get(), tmp.get()) == GSL_SUCCESS) {
+          double decrease = 0;
+          for (std::size_t k = 0; k < p; ++k) {
+            if (!(gsl_vector_get(sv.get(), k) > 0)) continue;
+            double c = 0;
+            for (std::size_t i = 0; i < n; ++i) c += gsl_matrix_get(U.get(), i, k) * gsl_vector_get(f, i);
+            decrease += c * c;
+          }
+          stationary = std::isfinite(decrease) && decrease <= 1e-10 * chi2;
+        }
       }
     }
     if (!stationary)

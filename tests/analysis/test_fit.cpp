@@ -264,6 +264,23 @@ TEST(FitRdfPoisson, IsTheMaximumOfTheLikelihoodAndKeepsEmptyBins) {
   EXPECT_NEAR(e.deviance, 0.0, 1e-10);
 }
 
+// Pooled seeds fill the bins: the reweighting's last rounds start the least-squares driver at its optimum, where
+// its first step finds no decrease above rounding. That is convergence, not a failure (a 12-seed point of the
+// peaks12 profile, ~10^4 pairs in the window, failed here before the stationarity test became scale-free).
+TEST(FitRdfPoisson, ConvergesOnWellFilledBins) {
+  for (const double lambda_lo : {40.0, 400.0, 4000.0}) {
+    const double alpha = 0.55, pref = 0.3;
+    const auto p = poisson_plant(alpha, pref, lambda_lo);
+    std::mt19937_64 rng(static_cast<std::uint64_t>(lambda_lo));
+    for (int t = 0; t < 50; ++t) {
+      const RdfBins b = draw(p, rng);
+      FitResult r;
+      ASSERT_NO_THROW(r = fit_rdf_poisson(b, 1e-4, 1e-2)) << "lambda_lo " << lambda_lo << " draw " << t;
+      EXPECT_NEAR(r.values[0], alpha, 5 * r.errors[0]) << "lambda_lo " << lambda_lo << " draw " << t;
+    }
+  }
+}
+
 TEST(FitRdfPoisson, BadInputIsNamed) {
   const auto p = poisson_plant(0.5, 0.3, 4.0);
   std::mt19937_64 rng(3);
