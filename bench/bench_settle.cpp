@@ -324,7 +324,8 @@ dem::State settle_pile(std::int64_t n, double cell, int threads, double mu = 0.5
 }
 
 // Grain numbering uncorrelated with position, as in a pile settled from the random gas (copy-major order would
-// keep each copy's 2000 grains together in memory and flatter the cache behaviour at large N). A fixed permutation.
+// keep each copy's 2000 grains together in memory). A fixed permutation. It matters below SimOptions::sort_min
+// only: from N = 4096 the simulator re-sorts the grains into cell order.
 void renumber(dem::State& s) {
   dem::Rng rng(1, 99);
   for (std::size_t i = s.pos.size() - 1; i > 0; --i) {
@@ -968,8 +969,11 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     };
     for (int k : kScanTiles) add(k, false);
     for (int k : kScanStacks) add(k, true);
+    // In order of N, the tiled pile before the stacked one at the same N, so that the two shapes of one N run back
+    // to back on one CPU (their ratio is the comparison of interest) and each scan's sizes stay in order of N.
+    std::stable_sort(scan.begin(), scan.end(), [](const ScanRow& a, const ScanRow& b) { return a.n < b.n; });
     // Odd repetitions go from the largest size down, so that a drift of the machine's speed during a repetition
-    // (~30 s) tilts the ratios one way in one repetition and the other way in the next.
+    // (~1 min) tilts the ratios one way in one repetition and the other way in the next.
     // At least 5 repetitions: single ~1 s runs here swing by ±15%, and the ratios of interest are ~10%.
     const int scan_reps = std::max(reps, 5);
     for (int rep = 0; rep < scan_reps; ++rep)
@@ -1087,8 +1091,9 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       const ScanRow& sr = scan[ix[q]];
       std::string each;
       for (std::size_t r = 0; r < sr.pss.size(); ++r) each += (r ? ", " : "") + fmt("%.3e", sr.pss[r]);
-      const std::string shape = sr.stacked ? std::to_string(sr.tiles) + " copies"
-                                           : std::to_string(sr.tiles) + " x " + std::to_string(sr.tiles);
+      const std::string shape = sr.stacked       ? std::to_string(sr.tiles) + " copies"
+                                : col == "stack" ? "1 (the tiled scan's)"
+                                                 : std::to_string(sr.tiles) + " x " + std::to_string(sr.tiles);
       t << "| " << shape << " | " << sr.n << " | " << sr.steps << " x " << sr.repeat << " | "
         << fmt("%.3e", median(sr.pss)) << " | " << each << " | " << fmt("%.2f", scan_ratio(ix[q], ix[0])) << " | "
         << fmt("%.2f", scan_ratio(ix[q], ix[q18])) << " | " << fmt("%.1f MiB", sr.rss_kb / 1024.0) << " | "
@@ -1108,10 +1113,11 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     if (!stacked_ix.empty())
       t << "\nEach copy rests on its own copy of the bed, 2 d above the copy below, so no pair crosses between "
            "copies; the same steps, runs and ratios as the tiled scan, in the same repetitions (its N = 2000 row is "
-           "the tiled scan's). In the pipelined step (integrator.cpp) a grain is drifted when the first pair that "
-           "reads it is computed and kicked when its last pair is, so what it keeps in cache between the two is "
-           "about one layer of the pile (the partners one diameter up in the grains' z-major storage order): ~45 "
-           "grains here at every N, against ~45 K^2 in the tiled scan.\n";
+           "the tiled scan's), each stacked pile run right after the tiled one of the same N. In the pipelined step "
+           "(integrator.cpp) a grain is drifted when the first pair that reads it is computed and kicked when its "
+           "last pair is; between the two the step works through a stage of 1024 grains and the partners one "
+           "diameter up in the grains' z-major storage order, about one layer of the pile: ~45 grains per d of "
+           "height here at every N, ~45 K^2 in the tiled scan.\n";
   }
 
   // Goals of issue 6.
@@ -1205,6 +1211,14 @@ int driver(const std::string& self, const std::string& work, int reps, const std
   // a fixed cross-section, which tells a cost set by N from one set by the pile's width.
   scan_goal(tiled_ix, "size scan (the dense2k pile tiled K x K)");
   scan_goal(stacked_ix, "at a fixed cross-section (the dense2k pile stacked K times)");
+  // The two shapes at one N, run back to back in each repetition.
+  std::string same_n;
+  for (std::size_t a : stacked_ix)
+    for (std::size_t b : tiled_ix)
+      if (a != b && scan[a].stacked && scan[a].n == scan[b].n)
+        same_n += " N=" + std::to_string(scan[a].n) + " " + fmt("%.2f", scan_ratio(a, b)) + ";";
+  if (!same_n.empty())
+    g << "- stacked against tiled at the same N (adjacent runs, medians of same-repetition ratios):" << same_n << "\n";
 
   const std::string machine = "nproc " + sh("nproc") +
                               ", CPU: " + sh("grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'") + ", " +
