@@ -389,8 +389,8 @@ dem::State stack(const dem::State& base, int k) {
 // memory touched before the clock starts; small piles repeat them (--repeat) to at least 2e7 particle-steps per
 // timed run.
 constexpr int kScanTiles[] = {1, 2, 3, 5, 7, 10, 14, 20};
-// The second scan: the same pile stacked K times (stack()), the same N at K = tiles², with the cross-section of
-// N = 2000 (6.32 × 6.32 d, ~45 grains per d of height) at every N. Its K = 1 is the tiled scan's.
+// The second scan: the same pile stacked K times (stack()), the same N at K = tiles² (no K = 196), with the
+// cross-section of N = 2000 (6.32 × 6.32 d, ~45 grains per d of height) at every N. Its K = 1 is the tiled scan's.
 constexpr int kScanStacks[] = {4, 9, 25, 49, 100, 400};
 constexpr std::int64_t kScanSteps = 200;  // timed, before --steps-scale
 constexpr std::int64_t kScanWarmup = 20;
