@@ -336,20 +336,22 @@ void renumber(dem::State& s) {
   }
 }
 
+// Appends a copy of base's grains and bed shifted by off.
+void append_copy(dem::State& s, const dem::State& base, const Vec3& off) {
+  for (std::size_t i = 0; i < base.pos.size(); ++i) {
+    s.pos.push_back(base.pos[i] + off);
+    s.vel.push_back(base.vel[i]);
+    s.omega.push_back(base.omega[i]);
+  }
+  for (const auto& b : base.bed) s.bed.push_back(b + off);
+  s.n = static_cast<std::int64_t>(s.pos.size());
+}
+
 dem::State tile(const dem::State& base, int k) {
   dem::State s;
   s.box = {base.box.lx * k, base.box.ly * k};
   for (int ty = 0; ty < k; ++ty)
-    for (int tx = 0; tx < k; ++tx) {
-      const Vec3 off{tx * base.box.lx, ty * base.box.ly, 0};
-      for (std::size_t i = 0; i < base.pos.size(); ++i) {
-        s.pos.push_back(base.pos[i] + off);
-        s.vel.push_back(base.vel[i]);
-        s.omega.push_back(base.omega[i]);
-      }
-      for (const auto& b : base.bed) s.bed.push_back(b + off);
-    }
-  s.n = static_cast<std::int64_t>(s.pos.size());
+    for (int tx = 0; tx < k; ++tx) append_copy(s, base, Vec3{tx * base.box.lx, ty * base.box.ly, 0});
   renumber(s);
   return s;
 }
@@ -365,16 +367,7 @@ dem::State stack(const dem::State& base, int k) {
   const double dz = zmax - zbed + 2.0;
   dem::State s;
   s.box = base.box;
-  for (int c = 0; c < k; ++c) {
-    const Vec3 off{0, 0, c * dz};
-    for (std::size_t i = 0; i < base.pos.size(); ++i) {
-      s.pos.push_back(base.pos[i] + off);
-      s.vel.push_back(base.vel[i]);
-      s.omega.push_back(base.omega[i]);
-    }
-    for (const auto& b : base.bed) s.bed.push_back(b + off);
-  }
-  s.n = static_cast<std::int64_t>(s.pos.size());
+  for (int c = 0; c < k; ++c) append_copy(s, base, Vec3{0, 0, c * dz});
   renumber(s);
   return s;
 }
@@ -1091,9 +1084,9 @@ int driver(const std::string& self, const std::string& work, int reps, const std
       const ScanRow& sr = scan[ix[q]];
       std::string each;
       for (std::size_t r = 0; r < sr.pss.size(); ++r) each += (r ? ", " : "") + fmt("%.3e", sr.pss[r]);
-      const std::string shape = sr.stacked       ? std::to_string(sr.tiles) + " copies"
-                                : col == "stack" ? "1 (the tiled scan's)"
-                                                 : std::to_string(sr.tiles) + " x " + std::to_string(sr.tiles);
+      const std::string shape = sr.stacked                ? std::to_string(sr.tiles) + " copies"
+                                : scan[ix.back()].stacked ? "1 (the tiled scan's)"
+                                                          : std::to_string(sr.tiles) + " x " + std::to_string(sr.tiles);
       t << "| " << shape << " | " << sr.n << " | " << sr.steps << " x " << sr.repeat << " | "
         << fmt("%.3e", median(sr.pss)) << " | " << each << " | " << fmt("%.2f", scan_ratio(ix[q], ix[0])) << " | "
         << fmt("%.2f", scan_ratio(ix[q], ix[q18])) << " | " << fmt("%.1f MiB", sr.rss_kb / 1024.0) << " | "
