@@ -71,7 +71,9 @@ int main(int argc, char** argv) {
   double checkpoint_every = 600;
   app.add_option("scene", scene_path, "scene file (TOML)")->required();
   app.add_option("-o,--output", out_path, "output file (HDF5, H5MD layout)");
-  app.add_option("--set", sets, "override a scene key: section.key=value (repeatable)");
+  // One value per --set (CLI11 would otherwise let a vector option swallow the scene path that follows it).
+  app.add_option("--set", sets, "override a scene key: section.key=value (repeatable, one key each)")
+      ->allow_extra_args(false);
   app.add_option("--threads", threads, "OpenMP threads (results do not depend on it)")->check(CLI::Range(1, 1024));
   app.add_option("--from", from_path, "start from the last frame of an earlier output");
   app.add_option("--max-steps", max_steps, "override run.max_steps")
@@ -168,9 +170,32 @@ int main(int argc, char** argv) {
   try {
     if (resume && std::filesystem::exists(checkpoint_path)) {
       auto ck = dem::read_checkpoint(checkpoint_path);
-      if (ck.scene_sha256 != scene_sha)
-        throw dem::InputError("checkpoint '" + checkpoint_path + "' belongs to another scene (sha256 " +
-                              ck.scene_sha256 + ", this scene " + scene_sha + ")");
+      if (ck.scene_sha256 != scene_sha) {
+        // run.max_steps only says where the run stops, so a checkpoint of the same scene with another cap is a
+        // state of this run's trajectory too (an interrupted run may be resumed with a new --max-steps), as long
+        // as it has not gone past this run's cap. Any other key is another run.
+        dem::Scene theirs;
+        bool same_but_cap = false;
+        try {
+          theirs = dem::scene_from_text(ck.scene_text, checkpoint_path);
+          const std::int64_t their_cap = theirs.max_steps;
+          theirs.max_steps = scene.max_steps;
+          same_but_cap = theirs.sha256() == scene_sha;
+          theirs.max_steps = their_cap;
+        } catch (const dem::InputError&) {
+        }
+        if (!same_but_cap)
+          throw dem::InputError("checkpoint '" + checkpoint_path + "' belongs to another scene (sha256 " +
+                                ck.scene_sha256 + ", this scene " + scene_sha + ")");
+        const std::int64_t done = ck.state.step - ck.record.first_step;
+        if (done > scene.max_steps)
+          throw dem::InputError(
+              "checkpoint '" + checkpoint_path + "' is " + std::to_string(done) +
+              " steps into its run, past this run's run.max_steps = " + std::to_string(scene.max_steps) +
+              "; accepted: run.max_steps >= " + std::to_string(done));
+        std::cerr << "settle: the checkpoint's run.max_steps was " << theirs.max_steps << ", this run's is "
+                  << scene.max_steps << "\n";
+      }
       if (ck.state.n != scene.n) throw dem::InputError("checkpoint grain count differs from packing.n");
       sim = dem::make_simulation(scene, std::move(ck.state), {}, &ck.carry);
       record = std::move(ck.record);

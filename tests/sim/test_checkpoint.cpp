@@ -200,4 +200,48 @@ TEST(CheckpointInput, AResumeRecordsTheBuildThatWroteTheCheckpoint) {
   fs::remove_all(dir);
 }
 
+// run.max_steps says only where a run stops, so an interrupted run may be resumed with another --max-steps: the
+// output is then byte-identical to an uninterrupted run with the new cap, and records the new scene. A checkpoint
+// already past the new cap, or of a scene that differs in any other key, is refused (exit 2, no output).
+TEST(CheckpointInput, AResumeMayChangeOnlyMaxSteps) {
+  const fs::path dir = fs::temp_directory_path() / ("silbert_ckcap_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string scene = kScene;  // ke_stop = 1e-12: the run ends at its cap
+  scene.replace(scene.find("max_steps = 300000"), 18, "max_steps = 60000");
+  std::ofstream(dir / "s.toml") << scene;
+  const std::string settle = dem::test::bin_dir() + "/settle " + (dir / "s.toml").string() + " --threads 1";
+  const std::string err = " 2> " + (dir / "err.txt").string();
+  auto said = [&] {
+    std::ifstream in(dir / "err.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  ASSERT_EQ(sh(settle + " --max-steps 90000 -o " + (dir / "ref.h5").string() + err), 0) << said();
+  const std::string resumable =
+      settle + " -o " + (dir / "out.h5").string() + " --checkpoint " + (dir / "ck.h5").string() + " --resume";
+  ASSERT_EQ(sh("timeout --preserve-status -s TERM 0.3 " + resumable + err), 5) << "SIGTERM must checkpoint: " << said();
+  const auto ck = dem::read_checkpoint((dir / "ck.h5").string());
+  const std::int64_t done = ck.state.step - ck.record.first_step;
+  ASSERT_GT(done, 1) << "the checkpoint must be some steps into the run";
+  ASSERT_LT(done, 60000);
+
+  // Refused: another key changed, or a cap the checkpoint is already past.
+  EXPECT_EQ(sh(resumable + " --max-steps 90000 --set contact.mu=0.4" + err), 2);
+  EXPECT_NE(said().find("belongs to another scene"), std::string::npos) << said();
+  EXPECT_EQ(sh(resumable + " --max-steps " + std::to_string(done - 1) + err), 2);
+  EXPECT_NE(said().find("run.max_steps >= " + std::to_string(done)), std::string::npos) << said();
+  EXPECT_FALSE(fs::exists(dir / "out.h5"));
+  EXPECT_TRUE(fs::exists(dir / "ck.h5")) << "a refused resume keeps the checkpoint";
+
+  ASSERT_EQ(sh(resumable + " --max-steps 90000" + err), 0) << said();
+  EXPECT_NE(said().find("run.max_steps was 60000"), std::string::npos) << said();
+  EXPECT_EQ(dem::test::dataset_bytes((dir / "ref.h5").string()), dem::test::dataset_bytes((dir / "out.h5").string()));
+  const auto ref_par = dem::test::attribute_bytes((dir / "ref.h5").string(), "/parameters");
+  const auto out_par = dem::test::attribute_bytes((dir / "out.h5").string(), "/parameters");
+  for (const char* a : {"scene", "scene_sha256", "steps", "stop_reason"}) EXPECT_EQ(ref_par.at(a), out_par.at(a)) << a;
+  fs::remove_all(dir);
+}
+
 }  // namespace

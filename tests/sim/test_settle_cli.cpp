@@ -229,6 +229,30 @@ TEST(SettleCli, FromContinuesARun) {
   fs::remove_all(dir);
 }
 
+// A --set before the scene path takes one value and leaves the path to be the scene.
+TEST(SettleCli, SetBeforeTheSceneTakesOneKey) {
+  const auto dir = temp_dir("set_first");
+  write(dir / "s.toml", kSmall);
+  const std::string cmd = dem::test::bin_dir() + "/settle --set contact.mu=0.25 " + (dir / "s.toml").string() +
+                          " --print-scene > " + (dir / "scene.txt").string() + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(dir / "scene.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("mu = 0.25\n"), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("n = 200\n"), std::string::npos) << ss.str();
+  fs::remove_all(dir);
+}
+
+TEST(SettleCli, AMissingSceneFileIsNamed) {
+  const auto dir = temp_dir("missing_scene");
+  const auto r = run_settle("/nonexistent/scene.toml -o " + (dir / "out.h5").string(), dir);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("cannot read scene file '/nonexistent/scene.toml'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.h5"));
+  fs::remove_all(dir);
+}
+
 struct BadCase {
   const char* name;
   const char* scene;     // scene text ("" = use kSmall)
@@ -288,7 +312,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"hertz_with_restitution", "[contact]\nlaw = \"hertz\"\n", "", "contact.gamma_n"},
         BadCase{"set_bad", "", "--set contact.mu=-2", "contact.mu"},
         BadCase{"set_syntax", "", "--set contactmu", "section.key=value"},
-        BadCase{"missing_scene", "", "--set packing.n=1 /nonexistent/scene.toml", "nonexistent"},
+        BadCase{"second_scene", "", "--set packing.n=1 /nonexistent/scene.toml", "/nonexistent/scene.toml"},
         BadCase{"from_missing", "", "--from /nonexistent/state.h5", "does not exist"},
         BadCase{"out_dir_missing", "", "-o /nonexistent/dir/out.h5", "does not exist"},
         BadCase{"both_gamma_and_restitution", "[contact]\nrestitution = 0.5\ngamma_n = 10.0\n", "", "contact.gamma_n"},
@@ -296,6 +320,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"seed_overflow", "", "--set packing.seed=99999999999999999999", "64-bit integer range"},
         BadCase{"n_overflow", "[packing]\nn = 99999999999999999999\n", "", "packing.n"},
         BadCase{"unknown_key_lists_the_accepted", "", "--set packing.foo=1", "accepted in [packing]: n, cell"},
+        // One key per --set: a second value is not taken as another key (nor a scene path after it swallowed).
+        BadCase{"set_two_keys", "", "--set contact.mu=0.3 packing.n=50", "packing.n=50"},
         BadCase{"set_two_lines", "", "--set \"$(printf 'packing.phi_initial=0.1\\nn=50')\"", "one line"},
         BadCase{"checkpoint_every_nan", "", "--checkpoint ck_nan.h5 --checkpoint-every nan", "--checkpoint-every"},
         BadCase{"checkpoint_every_alone", "", "--checkpoint-every 5", "requires --checkpoint"},
