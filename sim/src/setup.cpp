@@ -171,10 +171,13 @@ State make_initial_state(const Scene& sc) {
   const double height = static_cast<double>(sc.n) * v1 / (sc.phi_initial * area);
   const double z0 = 1.05 * d;  // above the bed plane: no initial contact with bed spheres (tops at ≤ 0.5 d)
   Rng rng(static_cast<std::uint64_t>(sc.seed), 2);
-  // 3-D bucket grid for the RSA of grains.
+  // 3-D bucket grid for the RSA of grains. Every bucket is at least d on a side (floor of the count, never
+  // rounded up), so that two grains closer than d are never more than one bucket apart and the ±1 search below
+  // sees every neighbour. (Until 2026-12-13 nz was one more than floor(H/d), making buckets shorter than d in z:
+  // a pile of small H could start with overlaps of up to 0.2 d, e.g. N = 30 in 5 × 5 d at φ_i = 0.3.)
   const double h = d;
   const int nx = std::max(1, static_cast<int>(s.box.lx / h)), ny = std::max(1, static_cast<int>(s.box.ly / h));
-  const int nz = std::max(1, static_cast<int>(height / h) + 1);
+  const int nz = std::max(1, static_cast<int>(height / h));
   const double hx = s.box.lx / nx, hy = s.box.ly / ny, hz = (height + 1e-9) / nz;
   std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(nx) * ny * nz);
   auto cidx = [&](const Vec3& p, int& x, int& y, int& z) {

@@ -1,5 +1,5 @@
 # Simulator tests. Labels: unit (< 1 s each), integration (seconds).
-add_executable(sim_unit_tests test_collision.cpp test_neighbor.cpp test_simd.cpp test_scene.cpp)
+add_executable(sim_unit_tests test_collision.cpp test_neighbor.cpp test_simd.cpp test_scene.cpp test_setup.cpp)
 target_link_libraries(sim_unit_tests PRIVATE Silbert::sim GTest::gtest_main)
 target_compile_definitions(sim_unit_tests PRIVATE SILBERT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 gtest_discover_tests(sim_unit_tests TEST_FILTER "-*2Threads" PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1
