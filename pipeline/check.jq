@@ -35,19 +35,15 @@ def moments: .z as $z | .p as $p | (.p_err // [range(0; $p|length) | 0]) as $e
      width: ($v | sqrt),
      width_err: ((([range(0; $z|length) | (((($z[.] - $m) | sq) - $v) | sq) * ($e[.] | sq)] | add | sqrt) / $n) / (2 * ($v | sqrt) + 1e-300))};
 
-# g(r) near a peak: the largest bin within dr of r0, with a Poisson error from the pair count of the bin
+# g(r) near a peak: the largest bin within dr of r0, with its error g_err from `measure` (Poisson on the bin's
+# distinct pairs: a pair of two bulk grains is counted from both ends, so g / sqrt(count) would be too small).
+def gbin($g; $i): {r: $g.r[$i], g: $g.g[$i], err: ($g.g_err[$i] // 0)};
 def gpeak($m; $r0; $dr):
-  ($m.gr_linear) as $g | ($g.r | length) as $nb
-  | (if $nb > 1 then ($g.r[1] - $g.r[0]) else 0.01 end) as $w
-  | ($m.phi / (3.141592653589793 / 6)) as $rho
-  | [range(0; $nb) | select(($g.r[.] - $r0 | fabs) <= $dr) | {r: $g.r[.], g: $g.g[.]}] | max_by(.g)
-  | . + {err: (if .g > 0 then .g / ((($m.n_bulk * $rho * 4 * 3.141592653589793 * .r * .r * $w * .g)) | sqrt) else 0 end)};
+  ($m.gr_linear) as $g
+  | [range(0; $g.r | length) | select(($g.r[.] - $r0 | fabs) <= $dr) | gbin($g; .)] | max_by(.g);
 def gmin($m; $a; $b):
-  ($m.gr_linear) as $g | ($g.r | length) as $nb
-  | (if $nb > 1 then ($g.r[1] - $g.r[0]) else 0.01 end) as $w
-  | ($m.phi / (3.141592653589793 / 6)) as $rho
-  | [range(0; $nb) | select($g.r[.] > $a and $g.r[.] < $b) | {r: $g.r[.], g: $g.g[.]}] | min_by(.g)
-  | . + {err: (if .g > 0 then .g / ((($m.n_bulk * $rho * 4 * 3.141592653589793 * .r * .r * $w * .g)) | sqrt) else 0 end)};
+  ($m.gr_linear) as $g
+  | [range(0; $g.r | length) | select($g.r[.] > $a and $g.r[.] < $b) | gbin($g; .)] | min_by(.g);
 
 # steps along a series: the largest rise (in sigma) between neighbours
 def worst_rise($vals; $errs):
@@ -259,9 +255,12 @@ def evaluate($t):
         | ($mo[0]) as $a | ($mo[-1]) as $b
         | (($a.mean - $b.mean) | fabs) as $dm | (($a.width - $b.width) | fabs) as $dw
         | (((($a.mean_err|sq) + ($b.mean_err|sq) + ($a.width_err|sq) + ($b.width_err|sq)) | sqrt)) as $e
+        | ((($a.mean_err|sq) + ($b.mean_err|sq)) | sqrt) as $em
+        # A shift: the mean falls from the first point to the last by more than k sigma, never rises by more than
+        # k sigma between neighbours, and moves more than the width changes (within k sigma).
         | {measured: ($dm - $dw), err: $e,
-           verdict: (if $w <= $k and ($dm - $dw) >= -$k * $e then "PASS" else "FAIL" end),
-           detail: "mean z_i: \([$mo[].mean] | map(sig3) | join(", ")) (largest rise \($w | sig3) sigma); width: \([$mo[].width] | map(sig3) | join(", ")); |shift| - |width change| = \(($dm - $dw) | sig3) ± \($e | sig3)",
+           verdict: (if $w <= $k and ($a.mean - $b.mean) > $k * $em and ($dm - $dw) >= -$k * $e then "PASS" else "FAIL" end),
+           detail: "mean z_i: \([$mo[].mean] | map(sig3) | join(", ")) (largest rise \($w | sig3) sigma; first to last fall \((($a.mean - $b.mean) / ($em | if . > 0 then . else 1e-300 end)) | sig3) sigma); width: \([$mo[].width] | map(sig3) | join(", ")); |shift| - |width change| = \(($dm - $dw) | sig3) ± \($e | sig3)",
            runs: $runs}
       end
   elif $s.type == "pz_tail_fall" then
@@ -311,7 +310,13 @@ def evaluate($t):
   elif $s.type == "gr_split_peak" then
     pt($s.series; $s.x) as $p | runs_of([$p // empty]) as $runs
     | if $p == null or $p.measure == null then missing("no measurement"; $runs)
-      else gpeak($p.measure; $s.peaks[0]; $s.dr) as $a | gpeak($p.measure; $s.peaks[1]; $s.dr) as $b
+      else
+        # Each peak is the largest bin within 3 dr of its published position, on its own side of the midpoint, so
+        # that the position test below (within dr) can fail: a peak found only within dr would always pass it.
+        (($s.peaks[0] + $s.peaks[1]) / 2) as $mid
+        | ($p.measure.gr_linear) as $g
+        | ([range(0; $g.r | length) | select($g.r[.] >= $s.peaks[0] - 3 * $s.dr and $g.r[.] < $mid) | gbin($g; .)] | max_by(.g)) as $a
+        | ([range(0; $g.r | length) | select($g.r[.] >= $mid and $g.r[.] <= $s.peaks[1] + 3 * $s.dr) | gbin($g; .)] | max_by(.g)) as $b
         | gmin($p.measure; $a.r; $b.r) as $c
         | ((($a.r - $s.peaks[0]) | fabs) <= $s.dr and (($b.r - $s.peaks[1]) | fabs) <= $s.dr) as $pos
         | ([$a.g, $b.g] | min) as $lo | ($c.g // $lo) as $dip

@@ -4,7 +4,9 @@
 # beyond the bar fails the claim even when the others pass, a point below xmin is ignored, a missing fit is
 # MISSING, and the k-sigma form uses each point's own error bar; plateau_differs (two series' mu >= xmin levels),
 # eq8_fails (an interval open at the grid edge counts as open) and z_phii_limit (a straight line evaluated at the
-# fixed point of an Eq. 9 fit); rdf_window_info (the Eq. 6 exponent in a second window, INFO only).
+# fixed point of an Eq. 9 fit); rdf_window_info (the Eq. 6 exponent in a second window, INFO only); gr_split_peak
+# (a peak found away from its position fails), gr_peaks_weaken (errors are measure's g_err, not made from a pair
+# count) and pz_shift (a histogram that does not move fails).
 set -euo pipefail
 ROOT=${1:?usage: check_jq_test.sh ROOT}
 tmp=$(mktemp -d)
@@ -103,4 +105,35 @@ wpt() {  # wpt X ALPHA_DEFAULT ALPHA_WIDE  (ALPHA_WIDE = null: no second-window 
 # INFO whatever the values (0.25 is far from 0.52: still not a FAIL), measured = the second window's alpha at x = 0
 expect "INFO 0.45" "$(grade t_win "$(wpt 0 0.25 0.45),$(wpt 0.5 0.60 0.55)")" "second window reported at x = 0"
 expect MISSING "$(verdict t_win "$(wpt 0 0.25 null),$(wpt 0.5 0.60 null)")" "no second-window fit"
+# ---- gr_split_peak, gr_peaks_weaken (g(r) errors from measure's g_err), pz_shift ----------------------------------
+cat >"$tmp/targets.json" <<'EOF4'
+{"targets": [
+  {"id": "t_split", "test": {"type": "gr_split_peak", "series": "mu", "x": 0, "peaks": [1.7320508, 2.0], "dr": 0.05},
+   "tolerance": {"p": {"nsigma": 2}}},
+  {"id": "t_weaken", "test": {"type": "gr_peaks_weaken", "series": "mu", "peaks": [1.7320508, 2.0], "dr": 0.05},
+   "tolerance": {"p": {"nsigma": 2}}},
+  {"id": "t_shift", "test": {"type": "pz_shift", "series": "mu"}, "tolerance": {"p": {"nsigma": 2}}}
+]}
+EOF4
+# grpt X P1 G1 P2 G2 ERR: g(r) on r = 1.50, 1.52, ... 2.30 at 1, with g = G1 at r = P1, G2 at r = P2 and 0.9 at 1.86;
+# every bin's g_err = ERR; n_bulk is huge, so an error made from the pair count instead of g_err would be ~0
+grpt() {
+  jq -nc --argjson x "$1" --argjson p1 "$2" --argjson g1 "$3" --argjson p2 "$4" --argjson g2 "$5" --argjson e "$6" '
+    [range(0; 41) | 1.5 + 0.02 * . | (. * 100 | round) / 100] as $r
+    | {series: "mu", x: $x, runs: [], rdf: null,
+       measure: {n_bulk: 1e12, phi: 0.64, gr_linear: {r: $r,
+         g: [$r[] | if . == $p1 then $g1 elif . == $p2 then $g2 elif . == 1.86 then 0.9 else 1 end],
+         g_err: [$r[] | $e]}}}'
+}
+expect PASS "$(verdict t_split "$(grpt 0 1.74 1.6 2.02 1.9 0.05)")" "split peak at 1.74 and 2.02"
+# the first peak at 1.64 is 0.09 from sqrt(3): the position test must fail it (it used to look only within 0.05)
+expect FAIL "$(verdict t_split "$(grpt 0 1.64 1.6 2.02 1.9 0.05)")" "first peak 0.09 d off"
+# the sqrt(3) peak rises 1.50 -> 1.56: 2.1 sigma with g_err = 0.02, 1.4 sigma with g_err = 0.03
+expect FAIL "$(verdict t_weaken "$(grpt 0 1.74 1.50 2.02 1.9 0.02),$(grpt 1 1.74 1.56 2.02 1.8 0.02)")" "rise of 2.1 sigma"
+expect PASS "$(verdict t_weaken "$(grpt 0 1.74 1.50 2.02 1.9 0.03),$(grpt 1 1.74 1.56 2.02 1.8 0.03)")" "rise of 1.4 sigma"
+# pzpt X P3 P4 P5 P6 P7 ERR: P(z_i) on z = 3..7
+pzpt() { echo "{\"series\": \"mu\", \"x\": $1, \"runs\": [], \"rdf\": null, \"measure\": {\"pz\": {\"z\": [3,4,5,6,7], \"p\": [$2,$3,$4,$5,$6], \"p_err\": [$7,$7,$7,$7,$7]}}}"; }
+# the same histogram shifted down by one contact: PASS; the same histogram at both ends (no shift): FAIL
+expect PASS "$(verdict t_shift "$(pzpt 0 0 0.1 0.3 0.5 0.1 0.005),$(pzpt 1 0.1 0.3 0.5 0.1 0 0.005)")" "shift by one contact"
+expect FAIL "$(verdict t_shift "$(pzpt 0 0 0.1 0.3 0.5 0.1 0.005),$(pzpt 1 0 0.1 0.3 0.5 0.1 0.005)")" "no shift"
 exit $fail
