@@ -1111,9 +1111,10 @@ bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, Ru
       o << "overlap " << sim.max_overlap() << " d above run.max_overlap = " << scene.max_overlap;
       fail(o.str(), sim.max_overlap_grain(), "grains are too soft or the step too long: " + dt_advice);
     }
-    if (rec.settling_began && ke > 1e6 * scene.ke_stop) {
+    if (rec.settling_began && ke > ke_growth_limit(scene.ke_stop)) {
       std::ostringstream o;
-      o << "kinetic energy per grain grew to " << ke << " mgd after settling began (10^6 ke_stop)";
+      o << "kinetic energy per grain grew to " << ke << " mgd after settling began (limit "
+        << ke_growth_limit(scene.ke_stop) << " mgd: 10^6 ke_stop, at least 1e-2)";
       fail(o.str(), 0, "energy is being created: " + dt_advice);
     }
     if (!full) return;

@@ -3,6 +3,7 @@
 // precision: the k_n = 2e9 overlaps (~1e-8 d) are resolved by double positions, not by float ones.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <ostream>
 
@@ -91,6 +92,42 @@ INSTANTIATE_TEST_SUITE_P(Table, ExtremeCase,
                                            Extreme{"ke100", 2e5, 0.88, 0.5, 0.13, 100, false, 0},
                                            Extreme{"frictionless_kn2e9", 2e9, 0.26, 0.0, 0.3, 0, false, 0}),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
+
+// The KE-growth guard (integrator.hpp, ke_growth_limit). A late rearrangement of a pile near rest is not energy
+// creation, even at the scaled-down ke_stop of the stiffest runs (1e-11, whose 10^6 ke_stop was the limit until
+// 2026-12-13): here the top grain of a settled pile is lifted 0.3 d and falls back, 7.5e-3 mgd per grain. Energy
+// appearing above 1e-2 mgd per grain after settling began still stops the run.
+TEST(Guards, ALateBurstAtATinyKeStopIsNotAnErrorButRunawayEnergyIs) {
+  const auto settled = settle(Extreme{"pile", 2e5, 0.88, 0.5, 0.3, 0, false, 0});
+  Scene sc = scene_of(Extreme{"pile", 2e5, 0.88, 0.5, 0.3, 0, false, 0});
+  sc.ke_stop = 1e-11;
+  sc.max_steps = 100'000;
+  validate(sc);
+  const State& at_rest = settled.sim->state();
+  const auto top = static_cast<std::size_t>(
+      std::max_element(at_rest.pos.begin(), at_rest.pos.end(), [](Vec3 a, Vec3 b) { return a.z < b.z; }) -
+      at_rest.pos.begin());
+  {
+    State lifted = at_rest;
+    lifted.pos[top].z += 0.3;
+    auto sim = make_simulation(sc, std::move(lifted));
+    RunRecord rec = begin_run(*sim);
+    rec.settling_began = true;  // as after a long relaxation
+    bool finished = false;
+    EXPECT_NO_THROW(finished = run_to_rest(*sim, sc, sc.max_steps, rec, {}));
+    EXPECT_TRUE(finished);
+    EXPECT_GT(rec.ke_peak, 1e6 * sc.ke_stop) << "the burst must exceed the old limit";
+    EXPECT_LT(rec.ke_peak, ke_growth_limit(sc.ke_stop));
+  }
+  {
+    State kicked = at_rest;
+    kicked.vel[top] = Vec3{0, 0, 3};  // 4.5 mgd, 0.11 mgd per grain
+    auto sim = make_simulation(sc, std::move(kicked));
+    RunRecord rec = begin_run(*sim);
+    rec.settling_began = true;
+    EXPECT_THROW(run_to_rest(*sim, sc, sc.max_steps, rec, {}), GuardError);
+  }
+}
 
 // Double precision is needed: at k_n = 2e9 overlaps are ~1e-8 d at heights of several d, where a float
 // resolves only ~5e-7 d. Recomputing the overlaps from float positions gets most of them wrong by more

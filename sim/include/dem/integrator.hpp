@@ -56,6 +56,7 @@
 // no per-grain correction. Positions, velocities, spins, Δs_t, contacts and max overlap are bitwise those of the
 // audited run (the same operations in the same order; tests/sim/test_simd.cpp).
 #pragma once
+#include <algorithm>
 #include <csignal>
 #include <cstdint>
 #include <functional>
@@ -220,6 +221,15 @@ struct RunHooks {
   const volatile std::sig_atomic_t* stop_flag = nullptr;                // set by SIGTERM/SIGINT
 };
 
+// The KE-growth guard's limit, KE per grain in mgd: 10⁶ ke_stop, but never below 10⁻² mgd. The guard is there for
+// energy a too-long step creates, which grows without bound. A pile near rest also has real bursts: a late
+// rearrangement releases gravitational energy whatever k_n is. In the project's cached runs with ke_stop ≤ 1e-8
+// (N = 500 … 8000, k_n ≤ 2e6, sampled every 1000 steps) the KE per grain after settling began reached 2·10⁻⁴ mgd,
+// and rose up to 2400-fold from a trough (k_n = 2e6: 1.4e-8 → 3.3e-5 mgd). So 10⁶ ke_stop alone would stop the
+// stiff runs, whose ke_stop is scaled down (1e-11 at k_n = 2e9: a limit of 1e-5 mgd). At the default ke_stop = 1e-8
+// both terms are 10⁻².
+inline double ke_growth_limit(double ke_stop) { return std::max(1e6 * ke_stop, 1e-2); }
+
 // Starts a record for a run beginning at the simulation's current state.
 RunRecord begin_run(const Simulation& sim);
 
@@ -227,7 +237,8 @@ RunRecord begin_run(const Simulation& sim);
 // state) or until step − first_step = max_steps. Samples observables every observe_every steps, frames every
 // frame_every steps (and first/last). Returns true when finished, false when stopped by *stop_flag (the
 // caller then checkpoints). Guards (GuardError): NaN/Inf; overlap > max_overlap; a grain below the bed
-// (z < −d) or far above the pile (z > record.z_limit); KE growing above 10⁶ ke_stop after settling began.
+// (z < −d) or far above the pile (z > record.z_limit); KE growing above ke_growth_limit(ke_stop) after settling
+// began.
 bool run_to_rest(Simulation& sim, const Scene& scene, std::int64_t max_steps, RunRecord& record, const RunHooks& hooks);
 
 // Relative residual of the energy balance for the record's reference; NaN without the energy audit.
