@@ -8,8 +8,12 @@ export BUILD
 .PHONY: all setup build test test-all test-unit figures clean format format-check
 all: build
 
+# BOOTSTRAP=no skips the Debian bootstrap (a cluster's login node with its own compilers and libraries, e.g. from
+# modules: cmake then finds them or says which is missing).
+BOOTSTRAP ?= yes
 setup:
-	@sh pipeline/bootstrap.sh
+	@if [ "$(BOOTSTRAP)" = no ]; then echo "setup: BOOTSTRAP=no: no Debian packages checked"; \
+	else sh pipeline/bootstrap.sh; fi
 
 build: setup
 	@test -f $(BUILD)/CMakeCache.txt || cmake --preset $(PRESET) -B $(BUILD)

@@ -3,7 +3,11 @@ execute_process(COMMAND git -C ${SRC} rev-parse HEAD OUTPUT_VARIABLE COMMIT
 if(NOT rc EQUAL 0 OR COMMIT STREQUAL "")
   set(COMMIT "unknown")
 endif()
-execute_process(COMMAND git -C ${SRC} status --porcelain --untracked-files=no
+# The reports the pipeline rewrites (paper_targets/REPORT*.md, dated to the minute) do not count, as in
+# pipeline/provenance.sh: otherwise every `make figures` would make the next build dirty, recompile the programs
+# and so redo every cached measurement and fit, and label every later run as made by a dirty build.
+set(NOT_SOURCE ":(exclude)paper_targets/REPORT*.md")
+execute_process(COMMAND git -C ${SRC} status --porcelain --untracked-files=no -- . ${NOT_SOURCE}
                 OUTPUT_VARIABLE DIRTY_OUT ERROR_QUIET)
 # A dirty tree is identified by the SHA-256 of its diff against HEAD (tracked files), so that two dirty builds can
 # be told apart and a given diff checked against an output.
@@ -12,7 +16,8 @@ if(DIRTY_OUT STREQUAL "")
   set(DIFF_SHA "")
 else()
   set(DIRTY 1)
-  execute_process(COMMAND git -C ${SRC} diff HEAD --no-ext-diff --binary OUTPUT_VARIABLE DIFF_OUT ERROR_QUIET)
+  execute_process(COMMAND git -C ${SRC} diff HEAD --no-ext-diff --binary -- . ${NOT_SOURCE} OUTPUT_VARIABLE DIFF_OUT
+                  ERROR_QUIET)
   string(SHA256 DIFF_SHA "${DIFF_OUT}")
 endif()
 string(STRIP "${CXX_FLAGS}" CXX_FLAGS)

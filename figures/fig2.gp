@@ -3,14 +3,14 @@ load "figures/style.gp"
 set xlabel "μ"
 set ylabel "z"
 set logscale x
-set xrange [0.006:20]
-set xtics ("0" 0.01, "0.1" 0.1, "1" 1, "10" 10)
+set xrange [0.002:20]
+set xtics ("0" 0.003, "0.01" 0.01, "0.1" 0.1, "1" 1, "10" 10)
 set mxtics 10
 set yrange [4.0:6.6]
 set ytics 0.5
 f1 = data."/mu_e0.88.dat"; f2 = data."/mu_e0.26.dat"; fp = data."/paper_fig2.dat"
-set arrow from 0.006,6 to 20,6 nohead ls 102
-set arrow from 0.006,4 to 20,4 nohead ls 102
+set arrow from 0.002,6 to 20,6 nohead ls 102
+set arrow from 0.002,4 to 20,4 nohead ls 102
 set label "isostatic z_n = 6" at 2,6.07 font ",9" tc rgb "#555555"
 set label "z_f = 4" at 2,4.07 font ",9" tc rgb "#555555"
 plot \

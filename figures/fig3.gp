@@ -3,8 +3,8 @@ load "figures/style.gp"
 set xlabel "μ"
 set ylabel "φ_f"
 set logscale x
-set xrange [0.006:20]
-set xtics ("0" 0.01, "0.1" 0.1, "1" 1, "10" 10)
+set xrange [0.002:20]
+set xtics ("0" 0.003, "0.01" 0.01, "0.1" 0.1, "1" 1, "10" 10)
 set mxtics 10
 set yrange [0.56:0.66]
 f1 = data."/mu_e0.88.dat"; f2 = data."/mu_e0.26.dat"; fp = data."/paper_fig3.dat"

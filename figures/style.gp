@@ -35,7 +35,8 @@ set style line 101 lc rgb "black" lw 1.2 dt 3
 set style line 102 lc rgb "#555555" lw 1.0 dt 4
 # has(f): the table exists and holds at least one data line
 has(f) = int(system(sprintf("grep -qs '^[-0-9.]' '%s' && echo 1 || echo 0", f)))
-# x position of mu on the log axis of Figs. 2, 3: mu = 0 is drawn at 0.01 and labelled 0
-mux(m) = (m > 0 ? m : 0.01)
+# x position of mu on the log axis of Figs. 2, 3: mu = 0 is drawn at 0.003 and labelled 0, below the smallest
+# mu > 0 of any profile (0.01, full profile)
+mux(m) = (m > 0 ? m : 0.003)
 # @nodata: an empty panel that says so (a profile without the series of a figure)
 nodata = "set label 99 'no data in this profile' at graph 0.5, 0.5 center; set xrange [0:1]; set yrange [0:1]; unset logscale; plot -1 notitle"

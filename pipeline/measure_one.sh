@@ -3,14 +3,20 @@
 #   makes the settling series of each of its runs (below).
 # measure_one.sh --series runs/<sha> -- `measure --series` of one run: runs/<sha>/series.json (bulk z and phi of
 #   every stored frame, for the convergence figure) when its out.h5 holds more than 2 frames and series.json is
-#   missing or older than out.h5; otherwise nothing. A failure is reported and leaves no series.json, but does
-#   not fail the caller (the convergence figure is then drawn without z_bulk, phi_bulk for that run).
+#   missing or older than out.h5, than the `measure` binary or than the SERIES_OPTS stamp (stage2.mk); otherwise
+#   nothing. A failure is reported and leaves no series.json, but does not fail the caller (the convergence figure
+#   is then drawn without z_bulk, phi_bulk for that run). Temporary files carry the pid: a run shared by two points
+#   may be measured by two jobs of `make -j` at once.
 set -eu
 BIN=${BIN:-build/bin}
 if [ "$1" = --series ]; then
   run=$2
   [ -f "$run/out.h5" ] || exit 0
-  if [ -s "$run/series.json" ] && [ ! "$run/out.h5" -nt "$run/series.json" ]; then exit 0; fi
+  stale=no
+  for dep in "$run/out.h5" "$BIN/measure" ${SERIES_OPTS_STAMP:-}; do
+    if [ -e "$dep" ] && [ "$dep" -nt "$run/series.json" ]; then stale=yes; fi
+  done
+  if [ -s "$run/series.json" ] && [ $stale = no ]; then exit 0; fi
   if [ -s "$run/run.json" ] && [ ! "$run/out.h5" -nt "$run/run.json" ]; then
     frames=$(jq -r '.frames // 0' "$run/run.json")
   else
@@ -18,12 +24,16 @@ if [ "$1" = --series ]; then
   fi
   case $frames in '' | *[!0-9]*) frames=0 ;; esac
   if [ "$frames" -le 2 ]; then rm -f "$run/series.json"; exit 0; fi
-  if "$BIN/measure" --series "$run/out.h5" -o "$run/series.json.tmp" ${SERIES_OPTS:-} >"$run/series.log" 2>&1; then
-    mv -f "$run/series.json.tmp" "$run/series.json"
+  tmp=$run/series.json.tmp.$$ log=$run/series.log.tmp.$$
+  # shellcheck disable=SC2086
+  if "$BIN/measure" --series "$run/out.h5" -o "$tmp" ${SERIES_OPTS:-} >"$log" 2>&1; then
+    mv -f "$tmp" "$run/series.json"
+    mv -f "$log" "$run/series.log"
     echo "[series] $run: $(jq -r '"\(.n_measurable) of \(.n_frames) frames measured"' "$run/series.json")"
   else
-    echo "[series] $run FAILED (convergence drawn without z, phi):" >&2; tail -n 2 "$run/series.log" >&2
-    rm -f "$run/series.json.tmp" "$run/series.json"
+    echo "[series] $run FAILED (convergence drawn without z, phi):" >&2; tail -n 2 "$log" >&2
+    mv -f "$log" "$run/series.log"
+    rm -f "$tmp" "$run/series.json"
   fi
   exit 0
 fi
@@ -36,10 +46,12 @@ if [ "${LOCAL_RUNS:-yes}" = no ]; then  # make figures over a sweep's completed 
   fi
 fi
 # shellcheck disable=SC2046
-if ! "$BIN/measure" $(cat "$dir/inputs") -o "$dir/measure.json.tmp" ${MEASURE_OPTS:-} >"$dir/measure.log" 2>&1; then
-  echo "[measure] $dir FAILED:" >&2; tail -n 5 "$dir/measure.log" >&2; rm -f "$dir/measure.json.tmp"; exit 1
+tmp=$dir/measure.json.tmp.$$
+# shellcheck disable=SC2086
+if ! "$BIN/measure" $(cat "$dir/inputs") -o "$tmp" ${MEASURE_OPTS:-} >"$dir/measure.log" 2>&1; then
+  echo "[measure] $dir FAILED:" >&2; tail -n 5 "$dir/measure.log" >&2; rm -f "$tmp"; exit 1
 fi
-mv -f "$dir/measure.json.tmp" "$dir/measure.json"
+mv -f "$tmp" "$dir/measure.json"
 echo "[measure] $dir: z = $(jq -r '"\(.z) ± \(.z_err), phi = \(.phi) ± \(.phi_err), n_bulk = \(.n_bulk)"' "$dir/measure.json")"
 # every run of the point gets its settling series (the convergence figure draws the first run of each point)
 for f in $(cat "$dir/inputs"); do "$0" --series "$(dirname "$f")"; done

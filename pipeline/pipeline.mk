@@ -38,9 +38,11 @@ pipeline-plan:
 	@BIN=$(PIPE_BIN) RUNS=$(RUNS) bash pipeline/plan.sh $(PROFILE) $(FIGS)
 pipeline-results: pipeline-plan
 	+@$(PIPE_STAGE2) results
+# With FIGS the plan holds only those figures' series, so a report would grade the rest MISSING and replace the
+# whole profile's REPORT: a subset draws its figures and leaves the report alone.
 pipeline-figures: pipeline-plan
 	+@$(PIPE_STAGE2) figures
-	+@$(PIPE_STAGE2) report
+	+@$(if $(strip $(FIGS)),echo "figures: FIGS=$(FIGS) is a subset of the profile: paper_targets/ REPORT left as it was",$(PIPE_STAGE2) report)
 pipeline-report: pipeline-plan
 	+@$(PIPE_STAGE2) report
 

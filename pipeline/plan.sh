@@ -219,11 +219,12 @@ for si in "${!S_NAME[@]}"; do
       {
         # measurements and fits depend on their programs (a new analysis is re-applied to the cached runs);
         # the runs themselves do not depend on `settle` (they are the expensive part, keyed by their scene)
-        echo "$pdir/measure.json: $deps $pdir/inputs \$(BIN)/measure"
+        # and on the stamps of the options that change them (stage2.mk: a new value redoes them)
+        echo "$pdir/measure.json: $deps $pdir/inputs \$(BIN)/measure \$(MEASURE_OPTS_STAMP) \$(SERIES_OPTS_STAMP)"
         echo "	@\$(PIPE)/measure_one.sh $pdir"
-        echo "$pdir/fit_rdf.json: $pdir/measure.json \$(BIN)/fit"
+        echo "$pdir/fit_rdf.json: $pdir/measure.json \$(BIN)/fit \$(RDF_WINDOW_STAMP)"
         echo "	@\$(PIPE)/fit_one.sh rdf \$@ '\$(RDF_WINDOW)' $pdir/measure.json"
-        echo "$pdir/fit_rdf_wide.json: $pdir/measure.json \$(BIN)/fit"
+        echo "$pdir/fit_rdf_wide.json: $pdir/measure.json \$(BIN)/fit \$(RDF_WIDE_WINDOW_STAMP)"
         echo "	@\$(PIPE)/fit_one.sh rdf \$@ '\$(RDF_WIDE_WINDOW)' $pdir/measure.json"
       } >>"$MK"
       ALL_MEAS+=("$pdir/measure.json")

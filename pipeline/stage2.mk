@@ -22,6 +22,19 @@ ifneq ($(ENV_CHECK),)
 $(error $(ENV_CHECK))
 endif
 
+# Options that change a cached measurement or fit without changing its inputs (RDF_WINDOW, RDF_WIDE_WINDOW,
+# MEASURE_OPTS, SERIES_OPTS) each have a stamp file, runs/.options/NAME, holding the value. It is rewritten only
+# when the value differs from the one in it, and so becomes newer than every result made before: the results that
+# depend on it (plan.sh's rules) are redone, and never reused under another value. Computed before the plan is
+# read, whose prerequisites name these variables.
+opt_stamp = $(shell mkdir -p $(RUNS)/.options && f=$(RUNS)/.options/$(1) && v='$(2)' && \
+  { [ -f $$f ] && [ "$$(cat $$f)" = "$$v" ] || { printf '%s' "$$v" > $$f.tmp.$$$$ && mv -f $$f.tmp.$$$$ $$f; }; } && echo $$f)
+RDF_WINDOW_STAMP := $(call opt_stamp,rdf_window,$(RDF_WINDOW))
+RDF_WIDE_WINDOW_STAMP := $(call opt_stamp,rdf_wide_window,$(RDF_WIDE_WINDOW))
+MEASURE_OPTS_STAMP := $(call opt_stamp,measure_opts,$(MEASURE_OPTS))
+SERIES_OPTS_STAMP := $(call opt_stamp,series_opts,$(SERIES_OPTS))
+export SERIES_OPTS_STAMP MEASURE_OPTS SERIES_OPTS
+
 PLAN_DIR := $(RUNS)/plan/$(PROFILE)
 include $(PLAN_DIR)/plan.mk
 

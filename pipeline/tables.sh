@@ -205,12 +205,26 @@ for fig in 2 3 4 5 6 7 8 9 convergence; do
     *) pat="(^|,)$fig(,|\$)" ;;
   esac
   sel=$(awk -F'\t' -v p="$pat" '$4 ~ p' "$PLAN/points.tsv")
+  # The caption counts what the figure draws: Fig. 6 the mu = 0 and 0.5 points of mu_e0.88 (the other points are
+  # in the plan for their Eq. 6 fits), Fig. 8 the points with mu > 0, the convergence figure the lowest-seed run of
+  # each point of its one series.
+  case $fig in
+    6) sel=$(echo "$sel" | awk -F'\t' '$1 == "mu_e0.88" && ($2 + 0 == 0 || $2 + 0 == 0.5)') ;;
+    8) sel=$(echo "$sel" | awk -F'\t' '$2 + 0 > 0') ;;
+    convergence) sel=$(echo "$sel" | awk -F'\t' -v s="$conv" '$1 == s') ;;
+  esac
   [ -n "$sel" ] || continue
   shas=$(echo "$sel" | cut -f5 | tr ',' '\n' | sort -u)
+  if [ "$fig" = convergence ]; then
+    shas=$(echo "$sel" | cut -f5 | while read -r list; do
+      for s in ${list//,/ }; do echo "$(scene_val "$s" seed) $s"; done | sort -n -k1,1 | head -n1 | cut -d' ' -f2
+    done | sort -u)
+  fi
   nruns=$(echo "$shas" | grep -c .)
   cpu=$(cpu_of "$(echo "$shas" | tr '\n' ',')")
   sizes=$(for s in $shas; do echo "N = $(scene_val "$s" n) in $(scene_val "$s" cell | tr ',' 'x' | tr -d '[]') d"; done | sort -u | paste -sd';' | sed 's/;/; /g')
   seeds=$(echo "$sel" | while IFS=$'\t' read -r _ _ _ _ sh _; do echo "${sh//[^,]/}" | awk '{print length($0)+1}'; done | sort -u | paste -sd'/')
+  if [ "$fig" = convergence ]; then seeds=1; fi
   seedlist=$(for s in $shas; do scene_val "$s" seed; done | sort -un | paste -sd' ')
   npts=$(echo "$sel" | grep -c .)
   # Provenance: the settle builds of the runs (their run.json), the analysis of the points (measure.json), this checkout.

@@ -49,10 +49,18 @@ echo "[task $(ts)] index $idx ${sha:0:12} $series seed $seed on $(hostname) ($ta
 [ -f "$out" ] && { echo "[task $(ts)] index $idx: $out exists; nothing to do"; exit 0; }
 
 # One task per run at a time (a resubmission racing a straggler, make figures running it locally, ...).
-if command -v flock >/dev/null 2>&1; then
+if [ "${SWEEP_LOCK:-yes}" != no ] && command -v flock >/dev/null 2>&1; then
   exec 9>>"$dir/.sweep.lock"
-  if ! flock -n 9; then
+  # flock -n exits 1 when the lock is held; any other failure (a file system without locks: ENOSYS, ENOLCK) is
+  # not "someone else has it" and must not make every task a silent no-op.
+  rc=0
+  flock -n 9 || rc=$?
+  if [ $rc -eq 1 ]; then
     echo "[task $(ts)] index $idx: another task holds $dir/.sweep.lock; leaving the run to it"; exit 0
+  elif [ $rc -ne 0 ]; then
+    echo "[task $(ts)] index $idx: flock on $dir/.sweep.lock failed (exit $rc: no locking on this file system?);" \
+      "set SWEEP_LOCK=no to run without it" >&2
+    exit 1
   fi
 fi
 printf '%s\t%s\t%s\t%s\n' "${tag%% *}" "$(hostname)" "$$" "$(date +%s)" >"$dir/sweep.running"

@@ -25,8 +25,10 @@ function(silbert_pipeline_fixture name profile label timeout)
     COMMAND ${CMAKE_COMMAND} -E env --unset=MAKEFLAGS --unset=MFLAGS --unset=MAKELEVEL THREADS=1
             ${SILBERT_MAKE} --no-print-directory -C ${_src} -j2 BUILD=${PROJECT_BINARY_DIR} PROFILE=${profile}
             pipeline-results)
+  # RESOURCE_LOCK: the fixtures share the run cache (the anchor points are the reduced profile's own), and two
+  # makes in one run directory would race on its temporary files (ctest -j4 would start both at once).
   set_tests_properties(${name}.runs PROPERTIES FIXTURES_SETUP ${name}_runs LABELS ${label}
-    TIMEOUT ${timeout} PROCESSORS 2)
+    TIMEOUT ${timeout} PROCESSORS 2 RESOURCE_LOCK silbert_run_cache)
 endfunction()
 
 # The grading logic itself on hand-made bundles (no runs; ~2 s of jq: label integration).
