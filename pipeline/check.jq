@@ -337,8 +337,24 @@ def evaluate($t):
   else {verdict: "INFO", detail: "unknown test type \($s.type)", runs: []}
   end;
 
+# A claim over a series (or a fit over one) graded while some of the series' points have no measurement yet -- a
+# sweep in progress (LOCAL_RUNS=no), a point whose measurement failed -- would be a verdict on a subset: it is
+# MISSING instead, and the detail gives the subset's verdict.
+def series_types: ["monotonic", "plateau", "pz_shift", "pz_tail_fall", "zeta_below", "ftfn_collapse", "gr_peaks_weaken",
+  "plateau_differs", "eq9", "z_phii_limit", "greater", "profile", "eq8", "eq8_fails"];
+def gaps($t): [($t.test | .series, .series_a, .series_b, .fit_series) | select(type == "string")] | unique
+  | map(. as $s | {s: $s, n: ([pts($s)[]] | length), missing: ([pts($s)[] | select(.measure == null)] | length)})
+  | map(select(.missing > 0));
+def complete($t; $r):
+  if ($r.verdict == "PASS" or $r.verdict == "FAIL") and (series_types | index($t.test.type)) != null
+     and (gaps($t) | length) > 0
+  then $r + {verdict: "MISSING",
+             detail: ("not every point measured (" + (gaps($t) | map("\(.s): \(.missing) of \(.n) missing") | join(", "))
+               + "); on the measured ones \($r.verdict): \($r.detail)")}
+  else $r end;
+
 [$T.targets[] as $t
- | (try evaluate($t) catch {verdict: "MISSING", detail: ("check error: " + tostring), runs: []}) as $r
+ | (try complete($t; evaluate($t)) catch {verdict: "MISSING", detail: ("check error: " + tostring), runs: []}) as $r
  | {id: $t.id, quantity: $t.quantity, condition: $t.condition, source: $t.source, kind: $t.kind,
     published: $t.published, published_err: ($t.published_err // null), anchor: ($t.anchor // false),
     tolerance: ($t.tolerance[$P] // null)}

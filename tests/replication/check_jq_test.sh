@@ -6,7 +6,7 @@
 # eq8_fails (an interval open at the grid edge counts as open) and z_phii_limit (a straight line evaluated at the
 # fixed point of an Eq. 9 fit); rdf_window_info (the Eq. 6 exponent in a second window, INFO only); gr_split_peak
 # (a peak found away from its position fails), gr_peaks_weaken (errors are measure's g_err, not made from a pair
-# count) and pz_shift (a histogram that does not move fails).
+# count), pz_shift (a histogram that does not move fails), and a series claim with a point not measured (MISSING).
 set -euo pipefail
 ROOT=${1:?usage: check_jq_test.sh ROOT}
 tmp=$(mktemp -d)
@@ -136,4 +136,12 @@ pzpt() { echo "{\"series\": \"mu\", \"x\": $1, \"runs\": [], \"rdf\": null, \"me
 # the same histogram shifted down by one contact: PASS; the same histogram at both ends (no shift): FAIL
 expect PASS "$(verdict t_shift "$(pzpt 0 0 0.1 0.3 0.5 0.1 0.005),$(pzpt 1 0.1 0.3 0.5 0.1 0 0.005)")" "shift by one contact"
 expect FAIL "$(verdict t_shift "$(pzpt 0 0 0.1 0.3 0.5 0.1 0.005),$(pzpt 1 0 0.1 0.3 0.5 0.1 0.005)")" "no shift"
+# ---- a series claim with a point not measured yet is MISSING, not a verdict on the rest ----------------------------
+cat >"$tmp/targets.json" <<'EOF5'
+{"targets": [{"id": "t_mono", "test": {"type": "monotonic", "series": "a", "field": "z", "err": "z_err"},
+  "tolerance": {"p": {"nsigma": 2}}}]}
+EOF5
+nopt() { echo "{\"series\": \"$1\", \"x\": $2, \"runs\": [], \"measure\": null, \"rdf\": null}"; }
+expect PASS "$(verdict t_mono "$(zpt a 0 6.1 0.01),$(zpt a 1 5.0 0.01),$(zpt a 10 4.8 0.01)")" "falling series"
+expect MISSING "$(verdict t_mono "$(zpt a 0 6.1 0.01),$(zpt a 1 5.0 0.01),$(nopt a 10)")" "one point not measured"
 exit $fail
