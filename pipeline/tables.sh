@@ -234,9 +234,16 @@ for fig in 2 3 4 5 6 7 8 9 convergence; do
     f=$RUNS/points/$k/measure.json
     if [ -s "$f" ]; then jq -r '.git_commit[0:12]' "$f"; fi
   done | sort -u | paste -sd' ')
+  # points of the plan without a measurement yet (a sweep in progress): drawn without them, and said so
+  unmeasured=$(echo "$sel" | cut -f3 | while read -r k; do [ -s "$RUNS/points/$k/measure.json" ] || echo "$k"; done | grep -c . || true)
+  gapline=""
+  if [ "$unmeasured" -gt 0 ]; then
+    gapline="
+Not measured yet: $unmeasured of the $npts points (runs not all done, or the measurement failed); the figure and its fits are drawn without them."
+  fi
   cat >"$CAPS/fig$fig.caption.txt" <<EOF
 Fig. ${fig}: ${TITLE[$fig]}
-Profile: $PROFILE. $sizes. Points: $npts, seeds per point: $seeds (seeds $seedlist). Runs: $nruns.
+Profile: $PROFILE. $sizes. Points: $npts, seeds per point: $seeds (seeds $seedlist). Runs: $nruns.$gapline
 CPU time: $(printf '%.0f' "$cpu") s (sum over the runs of settle's wall_seconds x threads).
 Made by: settle ${builds:-?}; measure ${analysis:-?}; tables at checkout $here. Every run is listed in data/runs.dat.
 Paper values from paper_targets/targets.json in black open symbols / dashed lines; this work in colour with 1-sigma error bars.
