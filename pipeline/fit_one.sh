@@ -6,7 +6,7 @@
 # that record is cached like a result and redone when an input or `fit` changes. Any other failure (killed by
 # a signal, exit 4 = the output could not be written, an internal error) is transient: no OUT.json is left,
 # one line names the fit, and the exit status is non-zero, so the next make tries again.
-# Every OUT.json (result or error record) is written as OUT.json.tmp and renamed.
+# Every OUT.json (result or error record) is written as OUT.json.tmp.<pid> and renamed.
 set -eu
 kind=$1 out=$2 opts=$3 inputs=$4
 BIN=${BIN:-build/bin}
@@ -22,7 +22,7 @@ if [ "${LOCAL_RUNS:-yes}" = no ] && [ "$kind" != rdf ]; then
   files=$kept
 fi
 log=${out%.json}.log
-tmp=$out.tmp
+tmp=$out.tmp.$$
 trap 'rm -f "$tmp" "$tmp.2"' EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM

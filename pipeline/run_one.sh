@@ -109,6 +109,23 @@ if [ "${LOCAL_RUNS:-yes}" = no ]; then
   echo "[run] $short missing: not run here (LOCAL_RUNS=no: a sweep runs it; make sweep-status)" >&2
   exit 0
 fi
+# One settle per run directory at a time: two makes over one cache (`make figures` beside a local sweep, two ctest
+# fixtures) wait for each other here, and the second finds the run done. A sweep task holds this lock already
+# (pipeline/slurm/task.sh exports SWEEP_LOCK_HELD=<its run directory>); SWEEP_LOCK=no runs without it.
+if [ "${SWEEP_LOCK:-yes}" != no ] && [ "${SWEEP_LOCK_HELD:-}" != "$dir" ] && command -v flock >/dev/null 2>&1; then
+  exec 8>>"$dir/.sweep.lock"
+  if ! flock 8; then
+    echo "[run] $short: flock on $dir/.sweep.lock failed (no locking on this file system?); SWEEP_LOCK=no runs" \
+      "without it" >&2
+    exit 1
+  fi
+  if [ -f "$dir/out.h5" ]; then
+    echo "[run] $short: made meanwhile by another job"
+    if post; then exit 0; fi
+    echo "[run] $short WARNING: out.h5 kept, post-step failed:$post_failed (remade by the next make)" >&2
+    exit 0
+  fi
+fi
 if [ -z "${THREADS:-}" ]; then
   case " ${MAKEFLAGS:-} " in
     *" -j1 "*|*" -j 1 "*) THREADS=$(nproc) ;;

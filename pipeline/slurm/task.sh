@@ -62,6 +62,7 @@ if [ "${SWEEP_LOCK:-yes}" != no ] && command -v flock >/dev/null 2>&1; then
       "set SWEEP_LOCK=no to run without it" >&2
     exit 1
   fi
+  export SWEEP_LOCK_HELD=$dir  # run_one.sh takes the same lock unless its caller holds it
 fi
 printf '%s\t%s\t%s\t%s\n' "${tag%% *}" "$(hostname)" "$$" "$(date +%s)" >"$dir/sweep.running"
 cleanup() { rm -f "$dir/sweep.running"; }
