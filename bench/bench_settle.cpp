@@ -25,7 +25,7 @@
 //
 // Model and parameters (identical for both programs): Hooke, k_n = 2e5 mg/d, k_t = 2/7 k_n, ε = 0.88
 // (γ_n by Eqs. 4-5 with m_eff = m/2, γ_t = γ_n/2), μ = 0.5 (μ = 0 for the frictionless workload relax20k, which
-// our simulator runs as its frictionless variant and LAMMPS as the same pair style with xmu = 0), δt = 1e-4 √(d/g)
+// our simulator runs as its frictionless variant and LAMMPS as gran/hooke + nve with xmu = 0: no history, no spin), δt = 1e-4 √(d/g)
 // exactly (run.dt_factor = 1e-4·√(2e5)), skin 0.1 d, g = 1, bed spheres frozen (m_eff = m against the bed in both).
 // Both programs start from the same positions, velocities and spins with zero tangential history.
 #include <fcntl.h>
@@ -448,7 +448,11 @@ void write_lammps_data(const std::string& path, const dem::State& s, const std::
   if (!o) throw std::runtime_error("cannot write " + path);
 }
 
-void write_lammps_input(const std::string& path) {
+// The frictional input runs gran/hooke/history + nve/sphere. The frictionless one (relax20k, μ = 0) runs LAMMPS's
+// cheapest equivalent, gran/hooke (no shear history) + nve (no spin), as our frictionless variant carries no
+// history or spin either: with xmu = 0 both pair styles give the same forces (the tangential force is capped at
+// 0), and a review's runs of relax20k gave the same KE with both at step 300, the cheap one 1.4-1.6x faster.
+void write_lammps_input(const std::string& path, bool frictionless) {
   const dem::Scene sc = bench_scene(1, 20, 20);
   const auto cp = sc.contact_params();
   std::ofstream o(path);
@@ -460,12 +464,12 @@ void write_lammps_input(const std::string& path) {
        "neighbor 0.1 bin\nneigh_modify delay 0 every 1 check yes exclude type 2 2\n";
   // pair_style gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag;  F_n = k_n δ − m_eff γ_n v_n,
   // F_t = −(k_t Δs_t + m_eff γ_t v_t) capped at μ|F_n|; m_eff = m_i m_j/(m_i+m_j), = m against a frozen sphere.
-  std::snprintf(buf, sizeof buf, "pair_style gran/hooke/history %.17g %.17g %.17g %.17g ${xmu} 1\n", cp.kn, cp.kt,
-                cp.gamma_n, cp.gamma_t);
+  std::snprintf(buf, sizeof buf, "pair_style %s %.17g %.17g %.17g %.17g ${xmu} 1\n",
+                frictionless ? "gran/hooke" : "gran/hooke/history", cp.kn, cp.kt, cp.gamma_n, cp.gamma_t);
   o << buf << "pair_coeff * *\n";
   std::snprintf(buf, sizeof buf, "timestep %.17g\n", kDt);
-  o << buf
-    << "fix frz bed freeze\nfix integ grains nve/sphere\nfix grav grains gravity 1.0 vector 0 0 -1\n"
+  o << buf << "fix frz bed freeze\nfix integ grains " << (frictionless ? "nve" : "nve/sphere")
+    << "\nfix grav grains gravity 1.0 vector 0 0 -1\n"
        "compute tke grains ke\ncompute rke grains erotate/sphere\n"
        "thermo_style custom step atoms c_tke c_rke\nthermo_modify norm no\nthermo ${steps}\n"
        "timer timeout ${tmax} every 10\nrun ${steps}\n";
@@ -474,7 +478,8 @@ void write_lammps_input(const std::string& path) {
 
 void prepare(const std::string& work, int threads) {
   fs::create_directories(work + "/lammps");
-  write_lammps_input(work + "/lammps/in.bench");
+  write_lammps_input(work + "/lammps/in.bench", false);
+  write_lammps_input(work + "/lammps/in.bench_mu0", true);
   const auto all = specs();
   auto ensure = [&](const Spec& sp) {
     const std::string path = workload_path(work, sp.name);
@@ -898,7 +903,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
                             std::to_string(p),
                             lmp,
                             "-in",
-                            work + "/lammps/in.bench",
+                            work + (sp.mu == 0 ? "/lammps/in.bench_mu0" : "/lammps/in.bench"),
                             "-var",
                             "data",
                             data,
@@ -1243,7 +1248,7 @@ int driver(const std::string& self, const std::string& work, int reps, const std
     for (const auto& sp : specs()) o << "- `" << sp.name << "`: " << sp.what << "\n";
     o << "\nRecipes: see the comment above `struct Spec` in bench/bench_settle.cpp. Model: Hooke, k_n = 2e5, "
          "k_t = 2/7 k_n, e = 0.88 (gamma_n from Eqs. 4-5 with m_eff = m/2; gamma_t = gamma_n/2), mu = 0.5 "
-         "(relax20k: mu = 0, our frictionless variant, LAMMPS's xmu = 0), "
+         "(relax20k: mu = 0, our frictionless variant, LAMMPS's gran/hooke + nve with xmu = 0, no history or spin), "
          "dt = 1e-4, skin 0.1, bed frozen (LAMMPS: `fix freeze`, which makes m_eff = m against the bed, as here). "
          "Both start from the same positions, velocities and spins with zero tangential history.\n"
       << kCaveats;
