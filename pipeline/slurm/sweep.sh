@@ -80,13 +80,22 @@ rows() { grep -v '^#' "$1"; }   # manifest rows without comments
 queue_states() {
   command -v squeue >/dev/null 2>&1 || return 0
   local out
-  out=$(squeue -h -r -o '%j|%K|%t|%i' 2>/dev/null) || return 0
+  # only this user's jobs: another user's sweep of the same profile and commit has the same job names
+  out=$(squeue -h -r -u "$(id -un)" -o '%j|%K|%t|%i' 2>/dev/null) || return 0
   printf '%s\n' "$out" | awk -F'|' -v p="silbert-$PROFILE-" -v plan="$PLAN" '
     index($1, p) == 1 && $2 ~ /^[0-9]+$/ {
       h = substr($1, length(p) + 1); f = plan "/sweep/" h ".tsv"
       if (!(h in loaded)) { loaded[h] = 1
         while ((getline line < f) > 0) if (line !~ /^#/) { split(line, c, "\t"); sha[h, c[1]] = c[2] } close(f) }
       if ((h, $2) in sha) print sha[h, $2], $3, $4 }'
+}
+
+# require_queue: squeue answers (when Slurm is installed). Without an answer a live task would look "lost" and be
+# submitted a second time, so resubmit and todo stop instead (exit 2, one message).
+require_queue() {
+  command -v squeue >/dev/null 2>&1 || return 0
+  squeue -h -u "$(id -un)" -o %i >/dev/null 2>&1 ||
+    die "squeue failed, so queued and lost tasks cannot be told apart; nothing submitted (try again later)"
 }
 
 # run_state SHA -> done | running | failed | lost | pending   (QSTATE[sha] from queue_states)
@@ -263,10 +272,10 @@ case $cmd in
   submit) check_submit_env; man=$(make_manifest); k=$(rows "$man" | wc -l)
           [ "$k" -gt 0 ] || die "the plan of $PROFILE has no runs"
           submit "$man" "0-$((k - 1))" >/dev/null ;;
-  resubmit) check_submit_env; man=$(make_manifest); spec=$(todo_indices "$man")
+  resubmit) check_submit_env; require_queue; man=$(make_manifest); spec=$(todo_indices "$man")
             if [ -z "$spec" ]; then echo "sweep: $PROFILE: nothing to resubmit (all done, running or queued)" >&2
             else submit "$man" "$spec" >/dev/null; fi ;;
-  todo) man=$(make_manifest); todo_indices "$man" ;;
+  todo) require_queue; man=$(make_manifest); todo_indices "$man" ;;
   status) status ;;
   estimate) man=$(make_manifest); estimate "$man" ;;
   *) die "unknown command $cmd" ;;
