@@ -25,9 +25,9 @@
 //
 // Model and parameters (identical for both programs): Hooke, k_n = 2e5 mg/d, k_t = 2/7 k_n, ε = 0.88
 // (γ_n by Eqs. 4-5 with m_eff = m/2, γ_t = γ_n/2), μ = 0.5 (μ = 0 for the frictionless workload relax20k, which
-// our simulator runs as its frictionless variant and LAMMPS as gran/hooke + nve with xmu = 0: no history, no spin), δt = 1e-4 √(d/g)
-// exactly (run.dt_factor = 1e-4·√(2e5)), skin 0.1 d, g = 1, bed spheres frozen (m_eff = m against the bed in both).
-// Both programs start from the same positions, velocities and spins with zero tangential history.
+// our simulator runs as its frictionless variant and LAMMPS as gran/hooke + nve with xmu = 0: no history, no spin), δt
+// = 1e-4 √(d/g) exactly (run.dt_factor = 1e-4·√(2e5)), skin 0.1 d, g = 1, bed spheres frozen (m_eff = m against the bed
+// in both). Both programs start from the same positions, velocities and spins with zero tangential history.
 #include <fcntl.h>
 #include <hdf5.h>
 #include <omp.h>
