@@ -16,7 +16,9 @@ setup:
 	else sh pipeline/bootstrap.sh; fi
 
 build: setup
-	@test -f $(BUILD)/CMakeCache.txt || cmake --preset $(PRESET) -B $(BUILD)
+	@# configure unless a configure finished here (a failed one leaves CMakeCache.txt but no build files)
+	@{ test -f $(BUILD)/CMakeCache.txt && { test -f $(BUILD)/Makefile || test -f $(BUILD)/build.ninja; }; } || \
+	  cmake --preset $(PRESET) -B $(BUILD)
 	cmake --build $(BUILD) -j $(JOBS)
 
 # Unit + integration tiers and the fast replication anchors (label `anchor`).

@@ -24,8 +24,12 @@ set -uo pipefail
 manifest=${1:?usage: task.sh MANIFEST [INDEX]}
 idx=${2:-${SLURM_ARRAY_TASK_ID:-}}
 [ -n "$idx" ] || { echo "task: no INDEX and no SLURM_ARRAY_TASK_ID" >&2; exit 2; }
+# An array task of Slurm's gets no INDEX; the local scheduler always passes one. So a local sweep run inside a
+# Slurm allocation (SLURM_JOB_ID inherited) is still local: not tagged as a Slurm task, and never requeueing the
+# allocation it runs in.
+if [ $# -ge 2 ]; then in_slurm=no; elif [ -n "${SLURM_JOB_ID:-}" ]; then in_slurm=yes; else in_slurm=no; fi
 # sbatch runs a copy of this script from its spool directory: start in the submit directory (sbatch --chdir)
-[ -n "${SLURM_JOB_ID:-}" ] || cd "$(dirname "$0")/../.." || exit 2
+[ $in_slurm = yes ] || cd "$(dirname "$0")/../.." || exit 2
 row=$(awk -F'\t' -v i="$idx" '!/^#/ && $1 == i { print; exit }' "$manifest")
 [ -n "$row" ] || { echo "task: no row $idx in $manifest" >&2; exit 2; }
 IFS=$'\t' read -r _ sha scene seed out series _ <<<"$row"
@@ -36,7 +40,7 @@ dir=$(dirname "$out")
 # LOCAL_RUNS=no (make's "a Slurm sweep owns this profile", exported into sbatch's environment) is not for us:
 # the task is what runs the run.
 export BIN=${BIN:-build/bin} CHECKPOINT_EVERY=${CHECKPOINT_EVERY:-600} LOCAL_RUNS=yes
-if [ -n "${SLURM_JOB_ID:-}" ]; then
+if [ $in_slurm = yes ]; then
   export THREADS=${THREADS:-${SLURM_CPUS_PER_TASK:-1}} NICE=${NICE:-0}
   tag="slurm:${SLURM_ARRAY_JOB_ID:-$SLURM_JOB_ID}_${SLURM_ARRAY_TASK_ID:-} job:$SLURM_JOB_ID restart:${SLURM_RESTART_COUNT:-0}"
 else
@@ -83,7 +87,7 @@ case $rc in
   0) echo "[task $(ts)] index $idx: done: $out" ;;
   5) echo "[task $(ts)] index $idx: interrupted; checkpoint $dir/checkpoint.h5"
      cleanup
-     if [ -n "${SLURM_JOB_ID:-}" ] && [ "${SWEEP_NO_REQUEUE:-0}" != 1 ]; then
+     if [ $in_slurm = yes ] && [ "${SWEEP_NO_REQUEUE:-0}" != 1 ]; then
        echo "[task $(ts)] index $idx: requeueing job $SLURM_JOB_ID (it resumes from the checkpoint)"
        scontrol requeue "$SLURM_JOB_ID" || echo "[task $(ts)] index $idx: scontrol requeue failed (make sweep-resubmit resumes it)"
      fi ;;

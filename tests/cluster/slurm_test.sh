@@ -19,7 +19,8 @@
 #  6. make sweep-status must say 5 done; a run marked failed must be resubmitted alone by make sweep-resubmit
 #     (an array of exactly that index) and come back identical;
 #  7. stops every daemon it started (trap EXIT), by pid.
-# Environment: KEEP=1 keeps the temp dir; SLURM_TEST_BUDGET seconds for the whole test (default 280).
+# Environment: KEEP=1 keeps the temp dir; SLURM_TEST_BUDGET seconds for the test once its packages are installed
+# (default 280).
 set -uo pipefail
 SRC=$(cd "${1:-$(dirname "$0")/../..}" && pwd)
 BUILD=$(cd "${2:-$SRC/build}" && pwd)
@@ -57,6 +58,8 @@ fi
 for p in slurmctld slurmd sbatch squeue scontrol scancel munged munge unmunge h5diff jq; do
   command -v "$p" >/dev/null 2>&1 || skip "$p not available"
 done
+# The budget is the test's own work: it starts once the packages are there (a slow mirror is not a failure).
+T0=$(date +%s)
 [ "$(id -u)" = 0 ] || skip "slurmd must run as root (SlurmUser=root) and this is uid $(id -u)"
 
 # ---------------------------------------------------------------------------------------------- temp dir, cleanup
