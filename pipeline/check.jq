@@ -337,16 +337,23 @@ def evaluate($t):
   else {verdict: "INFO", detail: "unknown test type \($s.type)", runs: []}
   end;
 
-# A claim over a series (or a fit over one) graded while some of the series' points have no measurement yet -- a
-# sweep in progress (LOCAL_RUNS=no), a point whose measurement failed -- would be a verdict on a subset: it is
-# MISSING instead, and the detail gives the subset's verdict.
+# A claim over a series, or a number from a fit over one, graded while some of the points it reads have no
+# measurement yet -- a sweep in progress (LOCAL_RUNS=no), a point whose measurement failed -- would be a verdict on
+# a subset: it is MISSING instead, and the detail gives the subset's verdict.
 def series_types: ["monotonic", "plateau", "pz_shift", "pz_tail_fall", "zeta_below", "ftfn_collapse", "gr_peaks_weaken",
   "plateau_differs", "eq9", "z_phii_limit", "greater", "profile", "eq8", "eq8_fails"];
+# the points of a series a test reads: x >= xmin for the tests that take it (not monotonic, which reads them all),
+# mu > 0 for zeta_below
+def used($t): if $t.test.type == "zeta_below" then .x > 0
+  elif $t.test.xmin != null and $t.test.type != "monotonic" then .x >= ($t.test.xmin | num)
+  else true end;
 def gaps($t): [($t.test | .series, .series_a, .series_b, .fit_series) | select(type == "string")] | unique
-  | map(. as $s | {s: $s, n: ([pts($s)[]] | length), missing: ([pts($s)[] | select(.measure == null)] | length)})
+  | map(. as $s | [pts($s)[] | select(used($t))] as $u
+        | {s: $s, n: ($u | length), missing: ([$u[] | select(.measure == null)] | length)})
   | map(select(.missing > 0));
 def complete($t; $r):
-  if ($r.verdict == "PASS" or $r.verdict == "FAIL") and (series_types | index($t.test.type)) != null
+  if ($r.verdict == "PASS" or $r.verdict == "FAIL")
+     and ((series_types | index($t.test.type)) != null or ($t.test.type == "value" and $t.test.from == "fit"))
      and (gaps($t) | length) > 0
   then $r + {verdict: "MISSING",
              detail: ("not every point measured (" + (gaps($t) | map("\(.s): \(.missing) of \(.n) missing") | join(", "))

@@ -1,4 +1,5 @@
 #!/bin/sh
+# shellcheck disable=SC3013 # (-nt: dash and bash have it)
 # measure_one.sh runs/points/<key> -- pools the runs listed in <key>/inputs (one per seed) with `measure`, then
 #   makes the settling series of each of its runs (below).
 # measure_one.sh --series runs/<sha> -- `measure --series` of one run: runs/<sha>/series.json (bulk z and phi of
@@ -45,9 +46,8 @@ if [ "${LOCAL_RUNS:-yes}" = no ]; then  # make figures over a sweep's completed 
     echo "[measure] $dir: not measured, $missing of $total runs missing" >&2; rm -f "$dir/measure.json"; exit 0
   fi
 fi
-# shellcheck disable=SC2046
 tmp=$dir/measure.json.tmp.$$
-# shellcheck disable=SC2086
+# shellcheck disable=SC2046,SC2086
 if ! "$BIN/measure" $(cat "$dir/inputs") -o "$tmp" ${MEASURE_OPTS:-} >"$dir/measure.log" 2>&1; then
   echo "[measure] $dir FAILED:" >&2; tail -n 5 "$dir/measure.log" >&2; rm -f "$tmp"; exit 1
 fi

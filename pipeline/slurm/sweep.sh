@@ -81,7 +81,7 @@ queue_states() {
   command -v squeue >/dev/null 2>&1 || return 0
   local out
   # only this user's jobs: another user's sweep of the same profile and commit has the same job names
-  out=$(squeue -h -r -u "$(id -un)" -o '%j|%K|%t|%i' 2>/dev/null) || return 0
+  out=$(squeue -h -r -u "$(id -un)" -o '%j|%K|%t|%i' 2>/dev/null) || { echo "! squeue-failed"; return 0; }
   printf '%s\n' "$out" | awk -F'|' -v p="silbert-$PROFILE-" -v plan="$PLAN" '
     index($1, p) == 1 && $2 ~ /^[0-9]+$/ {
       h = substr($1, length(p) + 1); f = plan "/sweep/" h ".tsv"
@@ -100,10 +100,12 @@ require_queue() {
 
 # run_state SHA -> done | running | failed | lost | pending   (QSTATE[sha] from queue_states)
 declare -A QSTATE=()
+QUEUE_FAILED=0
 load_queue() {
   local s st
   while read -r s st _; do
     [ -n "$s" ] || continue
+    if [ "$s" = "!" ]; then QUEUE_FAILED=1; continue; fi
     # a requeued task may be listed once; R wins over PD
     if [ "${QSTATE[$s]:-}" != R ]; then QSTATE[$s]=$st; fi
   done < <(queue_states)
@@ -188,6 +190,10 @@ count_spec() { awk -v s="$1" 'BEGIN { n = split(s, p, ","); t = 0
 todo_indices() {  # rows of MANIFEST that are failed, lost or pending and not queued
   local man=$1 idx id st
   load_queue
+  if [ $QUEUE_FAILED = 1 ]; then
+    echo "sweep: squeue failed, so queued and lost tasks cannot be told apart; nothing submitted (try again later)" >&2
+    return 2
+  fi
   while IFS=$'\t' read -r idx id _; do
     [ -n "${QSTATE[$id]:-}" ] && continue
     st=$(run_state "$id")
@@ -272,7 +278,7 @@ case $cmd in
   submit) check_submit_env; man=$(make_manifest); k=$(rows "$man" | wc -l)
           [ "$k" -gt 0 ] || die "the plan of $PROFILE has no runs"
           submit "$man" "0-$((k - 1))" >/dev/null ;;
-  resubmit) check_submit_env; require_queue; man=$(make_manifest); spec=$(todo_indices "$man")
+  resubmit) check_submit_env; require_queue; man=$(make_manifest); spec=$(todo_indices "$man") || exit 2
             if [ -z "$spec" ]; then echo "sweep: $PROFILE: nothing to resubmit (all done, running or queued)" >&2
             else submit "$man" "$spec" >/dev/null; fi ;;
   todo) require_queue; man=$(make_manifest); todo_indices "$man" ;;

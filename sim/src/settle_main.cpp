@@ -187,12 +187,14 @@ int main(int argc, char** argv) {
         if (!same_but_cap)
           throw dem::InputError("checkpoint '" + checkpoint_path + "' belongs to another scene (sha256 " +
                                 ck.scene_sha256 + ", this scene " + scene_sha + ")");
+        // At done = max_steps the run would end without a step, its last contacts not recomputed as an
+        // uninterrupted run's are: so the new cap must lie beyond the checkpoint.
         const std::int64_t done = ck.state.step - ck.record.first_step;
-        if (done > scene.max_steps)
+        if (done >= scene.max_steps)
           throw dem::InputError(
               "checkpoint '" + checkpoint_path + "' is " + std::to_string(done) +
-              " steps into its run, past this run's run.max_steps = " + std::to_string(scene.max_steps) +
-              "; accepted: run.max_steps >= " + std::to_string(done));
+              " steps into its run, not before this run's run.max_steps = " + std::to_string(scene.max_steps) +
+              "; accepted: run.max_steps >= " + std::to_string(done + 1));
         std::cerr << "settle: the checkpoint's run.max_steps was " << theirs.max_steps << ", this run's is "
                   << scene.max_steps << "\n";
       }

@@ -139,9 +139,20 @@ expect FAIL "$(verdict t_shift "$(pzpt 0 0 0.1 0.3 0.5 0.1 0.005),$(pzpt 1 0 0.1
 # ---- a series claim with a point not measured yet is MISSING, not a verdict on the rest ----------------------------
 cat >"$tmp/targets.json" <<'EOF5'
 {"targets": [{"id": "t_mono", "test": {"type": "monotonic", "series": "a", "field": "z", "err": "z_err"},
-  "tolerance": {"p": {"nsigma": 2}}}]}
+  "tolerance": {"p": {"nsigma": 2}}},
+ {"id": "t_plat", "test": {"type": "plateau", "series": "a", "field": "z", "err": "z_err", "xmin": 1},
+  "tolerance": {"p": {"nsigma": 2}}},
+ {"id": "t_fitval", "published": 4.8, "test": {"type": "value", "from": "fit", "series": "a", "kind": "stiffness",
+  "opts": "", "param": "z_inf"}, "tolerance": {"p": 0.5}}]}
 EOF5
 nopt() { echo "{\"series\": \"$1\", \"x\": $2, \"runs\": [], \"measure\": null, \"rdf\": null}"; }
 expect PASS "$(verdict t_mono "$(zpt a 0 6.1 0.01),$(zpt a 1 5.0 0.01),$(zpt a 10 4.8 0.01)")" "falling series"
 expect MISSING "$(verdict t_mono "$(zpt a 0 6.1 0.01),$(zpt a 1 5.0 0.01),$(nopt a 10)")" "one point not measured"
+# a plateau over x >= 1 is graded with the unread x = 0 point missing, and MISSING with an x >= 1 one missing
+expect PASS "$(verdict t_plat "$(nopt a 0),$(zpt a 1 4.8 0.01),$(zpt a 10 4.8 0.01)")" "unread point missing"
+expect MISSING "$(verdict t_plat "$(zpt a 0 6.1 0.01),$(zpt a 1 4.8 0.01),$(nopt a 10)")" "plateau point missing"
+# a number from a fit over a series with a point missing (a fit of the measured ones: a sweep in progress)
+zfit='{"series": "a", "kind": "stiffness", "opts": "", "fit": {"parameters": {"z_inf": 4.8}, "errors": {"z_inf": 0.01}}}'
+expect PASS "$(verdict t_fitval "$(zpt a 1 4.8 0.01),$(zpt a 10 4.8 0.01)" "$zfit")" "fit value, all measured"
+expect MISSING "$(verdict t_fitval "$(zpt a 1 4.8 0.01),$(nopt a 10)" "$zfit")" "fit value, a point missing"
 exit $fail

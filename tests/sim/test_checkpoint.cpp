@@ -202,7 +202,7 @@ TEST(CheckpointInput, AResumeRecordsTheBuildThatWroteTheCheckpoint) {
 
 // run.max_steps says only where a run stops, so an interrupted run may be resumed with another --max-steps: the
 // output is then byte-identical to an uninterrupted run with the new cap, and records the new scene. A checkpoint
-// already past the new cap, or of a scene that differs in any other key, is refused (exit 2, no output).
+// at or past the new cap, or of a scene that differs in any other key, is refused (exit 2, no output).
 TEST(CheckpointInput, AResumeMayChangeOnlyMaxSteps) {
   const fs::path dir = fs::temp_directory_path() / ("silbert_ckcap_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -230,8 +230,8 @@ TEST(CheckpointInput, AResumeMayChangeOnlyMaxSteps) {
   // Refused: another key changed, or a cap the checkpoint is already past.
   EXPECT_EQ(sh(resumable + " --max-steps 90000 --set contact.mu=0.4" + err), 2);
   EXPECT_NE(said().find("belongs to another scene"), std::string::npos) << said();
-  EXPECT_EQ(sh(resumable + " --max-steps " + std::to_string(done - 1) + err), 2);
-  EXPECT_NE(said().find("run.max_steps >= " + std::to_string(done)), std::string::npos) << said();
+  EXPECT_EQ(sh(resumable + " --max-steps " + std::to_string(done) + err), 2);  // would end without a step
+  EXPECT_NE(said().find("run.max_steps >= " + std::to_string(done + 1)), std::string::npos) << said();
   EXPECT_FALSE(fs::exists(dir / "out.h5"));
   EXPECT_TRUE(fs::exists(dir / "ck.h5")) << "a refused resume keeps the checkpoint";
 

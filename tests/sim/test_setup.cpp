@@ -37,7 +37,7 @@ struct Geo {
 TEST(InitialState, GrainsNeverOverlapEachOtherOrTheBed) {
   // The first case is the one that found the bucket grid's fault: H = 2.09 d, buckets 0.70 d tall in z, 53
   // overlapping pairs (up to 0.22 d deep) over 200 seeds before the mend. The others: a pile one bucket tall
-  // (H < d), a pile of H just above 2 d, and the reduced profile's geometry at its densest start.
+  // (H < d), one three buckets tall (H = 3.6 d), and the reduced profile's geometry at its densest start.
   for (const Geo g : {Geo{30, 5, 0.3, 200}, Geo{10, 5, 0.3, 50}, Geo{52, 5, 0.3, 100}, Geo{2000, 10, 0.3, 2}}) {
     for (int seed = 1; seed <= g.seeds; ++seed) {
       Scene sc;
