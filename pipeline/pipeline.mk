@@ -44,7 +44,7 @@ pipeline-figures: pipeline-plan
 	+@$(PIPE_STAGE2) figures
 	+@$(if $(strip $(FIGS)),echo "figures: FIGS=$(FIGS) is a subset of the profile: paper_targets/ REPORT left as it was",$(PIPE_STAGE2) report)
 pipeline-report: pipeline-plan
-	+@$(PIPE_STAGE2) report
+	+@$(if $(strip $(FIGS)),echo "report: FIGS=$(FIGS) is a subset of the profile: no report (run it without FIGS)" >&2; exit 2,$(PIPE_STAGE2) report)
 
 # Error against run time: the evr profile (N from 500 to 8000, stop threshold 1e-5 .. 1e-8 mgd, mu = 0 and
 # 0.5) plus figures/out/error_vs_runtime.{png,pdf} and a table in paper_targets/REPORT.md.
