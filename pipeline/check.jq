@@ -37,13 +37,11 @@ def moments: .z as $z | .p as $p | (.p_err // [range(0; $p|length) | 0]) as $e
 
 # g(r) near a peak: the largest bin within dr of r0, with its error g_err from `measure` (Poisson on the bin's
 # distinct pairs: a pair of two bulk grains is counted from both ends, so g / sqrt(count) would be too small).
-def gbin($g; $i): {r: $g.r[$i], g: $g.g[$i], err: ($g.g_err[$i] // 0)};
-def gpeak($m; $r0; $dr):
-  ($m.gr_linear) as $g
-  | [range(0; $g.r | length) | select(($g.r[.] - $r0 | fabs) <= $dr) | gbin($g; .)] | max_by(.g);
-def gmin($m; $a; $b):
-  ($m.gr_linear) as $g
-  | [range(0; $g.r | length) | select($g.r[.] > $a and $g.r[.] < $b) | gbin($g; .)] | min_by(.g);
+# gbins($m; f): the linear g(r) bins whose r passes f, as {r, g, err}
+def gbins($m; f): ($m.gr_linear) as $g
+  | [range(0; $g.r | length) | select($g.r[.] | f) | {r: $g.r[.], g: $g.g[.], err: ($g.g_err[.] // 0)}];
+def gpeak($m; $r0; $dr): gbins($m; (. - $r0 | fabs) <= $dr) | max_by(.g);
+def gmin($m; $a; $b): gbins($m; . > $a and . < $b) | min_by(.g);
 
 # steps along a series: the largest rise (in sigma) between neighbours
 def worst_rise($vals; $errs):
@@ -314,9 +312,8 @@ def evaluate($t):
         # Each peak is the largest bin within 3 dr of its published position, on its own side of the midpoint, so
         # that the position test below (within dr) can fail: a peak found only within dr would always pass it.
         (($s.peaks[0] + $s.peaks[1]) / 2) as $mid
-        | ($p.measure.gr_linear) as $g
-        | ([range(0; $g.r | length) | select($g.r[.] >= $s.peaks[0] - 3 * $s.dr and $g.r[.] < $mid) | gbin($g; .)] | max_by(.g)) as $a
-        | ([range(0; $g.r | length) | select($g.r[.] >= $mid and $g.r[.] <= $s.peaks[1] + 3 * $s.dr) | gbin($g; .)] | max_by(.g)) as $b
+        | (gbins($p.measure; . >= $s.peaks[0] - 3 * $s.dr and . < $mid) | max_by(.g)) as $a
+        | (gbins($p.measure; . >= $mid and . <= $s.peaks[1] + 3 * $s.dr) | max_by(.g)) as $b
         | gmin($p.measure; $a.r; $b.r) as $c
         | ((($a.r - $s.peaks[0]) | fabs) <= $s.dr and (($b.r - $s.peaks[1]) | fabs) <= $s.dr) as $pos
         | ([$a.g, $b.g] | min) as $lo | ($c.g // $lo) as $dip
@@ -354,10 +351,11 @@ def gaps($t): [($t.test | .series, .series_a, .series_b, .fit_series) | select(t
 def complete($t; $r):
   if ($r.verdict == "PASS" or $r.verdict == "FAIL")
      and ((series_types | index($t.test.type)) != null or ($t.test.type == "value" and $t.test.from == "fit"))
-     and (gaps($t) | length) > 0
-  then $r + {verdict: "MISSING",
-             detail: ("not every point measured (" + (gaps($t) | map("\(.s): \(.missing) of \(.n) missing") | join(", "))
-               + "); on the measured ones \($r.verdict): \($r.detail)")}
+  then gaps($t) as $gaps
+    | if ($gaps | length) == 0 then $r
+      else $r + {verdict: "MISSING",
+                 detail: ("not every point measured (" + ($gaps | map("\(.s): \(.missing) of \(.n) missing") | join(", "))
+                   + "); on the measured ones \($r.verdict): \($r.detail)")} end
   else $r end;
 
 [$T.targets[] as $t

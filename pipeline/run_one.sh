@@ -93,8 +93,7 @@ post() {
   [ -z "$post_failed" ]
 }
 
-if [ -f "$dir/out.h5" ] || [ "$mode" = post ]; then
-  [ -f "$dir/out.h5" ] || exit 0
+post_existing() {  # out.h5 is there: remake what of its post-files is missing or stale, then exit
   if post; then
     [ -z "$post_made" ] || echo "[run] $short:$post_made remade from out.h5"
     exit 0
@@ -104,6 +103,10 @@ if [ -f "$dir/out.h5" ] || [ "$mode" = post ]; then
   fi
   echo "[run] $short WARNING: out.h5 kept, post-step failed:$post_failed (remade by the next make)" >&2
   exit 0
+}
+if [ -f "$dir/out.h5" ] || [ "$mode" = post ]; then
+  [ -f "$dir/out.h5" ] || exit 0
+  post_existing
 fi
 if [ "${LOCAL_RUNS:-yes}" = no ]; then
   echo "[run] $short missing: not run here (LOCAL_RUNS=no: a sweep runs it; make sweep-status)" >&2
@@ -121,9 +124,7 @@ if [ "${SWEEP_LOCK:-yes}" != no ] && [ "${SWEEP_LOCK_HELD:-}" != "$dir" ] && com
   fi
   if [ -f "$dir/out.h5" ]; then
     echo "[run] $short: made meanwhile by another job"
-    if post; then exit 0; fi
-    echo "[run] $short WARNING: out.h5 kept, post-step failed:$post_failed (remade by the next make)" >&2
-    exit 0
+    post_existing
   fi
 fi
 if [ -z "${THREADS:-}" ]; then

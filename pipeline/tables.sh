@@ -79,6 +79,7 @@ cpu_of() {  # cpu_of SHA,SHA,... -> sum of wall_seconds * threads
 }
 
 scene_val() { sed -n "s/^$2 *= *\([^#]*\).*/\1/p" "$RUNS/$1/scene.toml" | head -n1 | tr -d ' "'; }
+by_seed() { for s in ${1//,/ }; do echo "$(scene_val "$s" seed) $s"; done | sort -n -k1,1 | cut -d' ' -f2; }  # SHA,SHA,... -> one per line, lowest seed first
 
 here=$(checkout_id)
 echo "# series x seed sha wall_s threads steps stop_reason   (profile $PROFILE; tables at checkout $here)" >"$DATA/runs.dat"
@@ -124,7 +125,7 @@ for S in $series_list; do
     fi
     # per run rows (in seed order), and the convergence of the lowest seed's run
     first=1
-    for s in $(for s in ${shas//,/ }; do echo "$(scene_val "$s" seed) $s"; done | sort -n -k1,1 | cut -d' ' -f2); do
+    for s in $(by_seed "$shas"); do
       j=$(runjson "$s")
       [ -s "$j" ] || continue
       jq -r --arg S "$S" --arg x "$x" --arg sha "$s" \
@@ -214,11 +215,10 @@ for fig in 2 3 4 5 6 7 8 9 convergence; do
     convergence) sel=$(echo "$sel" | awk -F'\t' -v s="$conv" '$1 == s') ;;
   esac
   [ -n "$sel" ] || continue
-  shas=$(echo "$sel" | cut -f5 | tr ',' '\n' | sort -u)
   if [ "$fig" = convergence ]; then
-    shas=$(echo "$sel" | cut -f5 | while read -r list; do
-      for s in ${list//,/ }; do echo "$(scene_val "$s" seed) $s"; done | sort -n -k1,1 | head -n1 | cut -d' ' -f2
-    done | sort -u)
+    shas=$(echo "$sel" | cut -f5 | while read -r list; do by_seed "$list" | sed -n 1p; done | sort -u)
+  else
+    shas=$(echo "$sel" | cut -f5 | tr ',' '\n' | sort -u)
   fi
   nruns=$(echo "$shas" | grep -c .)
   cpu=$(cpu_of "$(echo "$shas" | tr '\n' ',')")

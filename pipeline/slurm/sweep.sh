@@ -90,14 +90,6 @@ queue_states() {
       if ((h, $2) in sha) print sha[h, $2], $3, $4 }'
 }
 
-# require_queue: squeue answers (when Slurm is installed). Without an answer a live task would look "lost" and be
-# submitted a second time, so resubmit and todo stop instead (exit 2, one message).
-require_queue() {
-  command -v squeue >/dev/null 2>&1 || return 0
-  squeue -h -u "$(id -un)" -o %i >/dev/null 2>&1 ||
-    die "squeue failed, so queued and lost tasks cannot be told apart; nothing submitted (try again later)"
-}
-
 # run_state SHA -> done | running | failed | lost | pending   (QSTATE[sha] from queue_states)
 declare -A QSTATE=()
 QUEUE_FAILED=0
@@ -190,6 +182,7 @@ count_spec() { awk -v s="$1" 'BEGIN { n = split(s, p, ","); t = 0
 todo_indices() {  # rows of MANIFEST that are failed, lost or pending and not queued
   local man=$1 idx id st
   load_queue
+  # without squeue's answer a live task would look lost and be submitted a second time
   if [ $QUEUE_FAILED = 1 ]; then
     echo "sweep: squeue failed, so queued and lost tasks cannot be told apart; nothing submitted (try again later)" >&2
     return 2
@@ -278,10 +271,10 @@ case $cmd in
   submit) check_submit_env; man=$(make_manifest); k=$(rows "$man" | wc -l)
           [ "$k" -gt 0 ] || die "the plan of $PROFILE has no runs"
           submit "$man" "0-$((k - 1))" >/dev/null ;;
-  resubmit) check_submit_env; require_queue; man=$(make_manifest); spec=$(todo_indices "$man") || exit 2
+  resubmit) check_submit_env; man=$(make_manifest); spec=$(todo_indices "$man") || exit 2
             if [ -z "$spec" ]; then echo "sweep: $PROFILE: nothing to resubmit (all done, running or queued)" >&2
             else submit "$man" "$spec" >/dev/null; fi ;;
-  todo) require_queue; man=$(make_manifest); todo_indices "$man" ;;
+  todo) man=$(make_manifest); todo_indices "$man" || exit 2 ;;
   status) status ;;
   estimate) man=$(make_manifest); estimate "$man" ;;
   *) die "unknown command $cmd" ;;

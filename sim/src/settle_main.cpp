@@ -174,14 +174,13 @@ int main(int argc, char** argv) {
         // run.max_steps only says where the run stops, so a checkpoint of the same scene with another cap is a
         // state of this run's trajectory too (an interrupted run may be resumed with a new --max-steps), as long
         // as it has not gone past this run's cap. Any other key is another run.
-        dem::Scene theirs;
+        std::int64_t their_cap = 0;
         bool same_but_cap = false;
         try {
-          theirs = dem::scene_from_text(ck.scene_text, checkpoint_path);
-          const std::int64_t their_cap = theirs.max_steps;
+          dem::Scene theirs = dem::scene_from_text(ck.scene_text, checkpoint_path);
+          their_cap = theirs.max_steps;
           theirs.max_steps = scene.max_steps;
           same_but_cap = theirs.sha256() == scene_sha;
-          theirs.max_steps = their_cap;
         } catch (const dem::InputError&) {
         }
         if (!same_but_cap)
@@ -195,8 +194,8 @@ int main(int argc, char** argv) {
               "checkpoint '" + checkpoint_path + "' is " + std::to_string(done) +
               " steps into its run, not before this run's run.max_steps = " + std::to_string(scene.max_steps) +
               "; accepted: run.max_steps >= " + std::to_string(done + 1));
-        std::cerr << "settle: the checkpoint's run.max_steps was " << theirs.max_steps << ", this run's is "
-                  << scene.max_steps << "\n";
+        std::cerr << "settle: the checkpoint's run.max_steps was " << their_cap << ", this run's is " << scene.max_steps
+                  << "\n";
       }
       if (ck.state.n != scene.n) throw dem::InputError("checkpoint grain count differs from packing.n");
       sim = dem::make_simulation(scene, std::move(ck.state), {}, &ck.carry);
