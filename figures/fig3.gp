@@ -11,4 +11,4 @@ f1 = data."/mu_e0.88.dat"; f2 = data."/mu_e0.26.dat"; fp = data."/paper_fig3.dat
 plot \
   (has(f1) ? f1 : "/dev/null") u (mux($1)):4:5 w yerrorlines lt 1 t "ε = 0.88", \
   (has(f2) ? f2 : "/dev/null") u (mux($1)):4:5 w yerrorlines lt 2 t "ε = 0.26", \
-  (has(fp) ? fp : "/dev/null") u (mux($1)):2 w p ls 100 t "paper: 0.64 (μ = 0), 0.61 (μ = 0.5)"
+  (has(fp) ? fp : "/dev/null") u (mux($1)):2 w p ls 100 t paper_label_fig3

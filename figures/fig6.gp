@@ -25,7 +25,7 @@ if (has(f5)) {
 }
 fit0(x) = (x >= lo0 && x <= hi0) ? p0 * x**(-a0) : NaN
 fit5(x) = (x >= lo5 && x <= hi5) ? p5 * x**(-a5) : NaN
-guide(x) = (x >= 1e-6 && x <= 1e-1) ? 0.35 * x**(-0.5) : NaN
+guide(x) = (x >= 1e-6 && x <= 1e-1) ? 0.35 * x**paper_fig6_guide_slope : NaN
 set samples 400
 g0 = data."/mu_e0.88.grlog_0.dat"; g5 = data."/mu_e0.88.grlog_0.5.dat"
 if (has(g0) || has(g5)) {
@@ -33,7 +33,7 @@ if (has(g0) || has(g5)) {
     (has(g5) ? g5 : "/dev/null") u 1:2:3 w yerrorbars lt 2 t "μ = 0.5", \
     fit0(x) w l lt 1 lw 3 t sprintf("Eq. 6 fit, μ = 0: α = %.2f", a0), \
     fit5(x) w l lt 2 lw 3 t sprintf("Eq. 6 fit, μ = 0.5: α = %.2f", a5), \
-    guide(x) w l ls 100 t "slope −1/2 (paper: α = 0.52 ± 0.03)"
+    guide(x) w l ls 100 t sprintf("slope %g (paper: α = %.2f ± %.2f)", paper_fig6_guide_slope, paper_alpha_mu0, paper_alpha_mu0_err)
 } else {
-  plot guide(x) w l ls 100 t "slope −1/2 (no data)"
+  plot guide(x) w l ls 100 t sprintf("slope %g (no data)", paper_fig6_guide_slope)
 }

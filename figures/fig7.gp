@@ -14,9 +14,7 @@ if (has(ffa)) {
   stats ffa u 3 nooutput; aa = STATS_max
   stats ffa u 5 nooutput; an = STATS_max
 }
-pa = data."/paper_fig7a.dat"
-zpaper = 6.01
-if (has(pa)) { stats pa u 2 nooutput; zpaper = STATS_max }
+zpaper = paper_zinf_mu0
 sets = "kn_mu0.5_e0.88 kn_mu0.5_e0.50 kn_mu0.5_e0.26 kn_mu10_e0.26"
 labs = "[0.5,0.88] [0.5,0.50] [0.5,0.26] [10,0.26]"
 array Z[4]; array A[4]; array N[4]
@@ -47,7 +45,7 @@ if (has(fa)) {
   plot fa u 1:2:3 w yerrorbars lt 1 t "this work", \
     zi + aa * x**(-an) w l lt 1 t sprintf("Eq. 7: z_∞ = %.3f, α_n = %.3f%s", zi, an, fixed ? " (held)" : ""), \
     6 w l ls 102 t "z = 6", \
-    zpaper w l ls 100 t sprintf("paper: z_∞ = %.2f ± 0.02, α_n = 0.498", zpaper)
+    zpaper w l ls 100 t sprintf("paper: z_∞ = %.2f ± %.2f, α_n = %.3f", zpaper, paper_zinf_mu0_err, paper_alphan_mu0)
 } else {
   set xrange [1e5:1e10]
   plot 6 w l ls 102 t "z = 6", zpaper w l ls 100 t "paper z_∞ (no data)"

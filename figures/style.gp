@@ -6,6 +6,10 @@
 if (!exists("data")) data = "figures/out/reduced/data"
 if (!exists("term")) term = "png"
 if (!exists("wide")) wide = 0
+# The paper's numbers (paper_<id>, paper_label_<figure>, paper_eq9_A, ...), written by pipeline/tables.sh from
+# paper_targets/targets.json (pipeline/paper_gp.jq): no figure script repeats a published number. The error-vs-
+# runtime figure (pipeline/evr.sh, its table as `datafile`) draws none.
+if (!exists("datafile")) load data."/paper.gp"
 if (term eq "pdf") {
   if (wide) { set terminal pdfcairo enhanced color font "Helvetica,9" size 8in,3.4in } \
   else      { set terminal pdfcairo enhanced color font "Helvetica,10" size 5in,3.6in }

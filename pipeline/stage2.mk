@@ -61,7 +61,7 @@ results: $(PLAN_MEASURES) $(PLAN_FITS) $(PLAN_POSTS)
 
 # The tables are cheap: one stamp rebuilds all of them when any measurement, fit or the target file changes.
 TABLE_DEPS := $(PLAN_MEASURES) $(PLAN_FITS) $(PLAN_POSTS) $(PLAN_DIR)/points.tsv $(PLAN_DIR)/fits.tsv \
-  paper_targets/targets.json $(PIPE)/tables.sh
+  paper_targets/targets.json $(PIPE)/tables.sh $(PIPE)/paper_gp.jq
 $(DATA)/.stamp: $(TABLE_DEPS)
 	@$(PIPE)/tables.sh $(PROFILE)
 	@touch $@

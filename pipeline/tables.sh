@@ -17,6 +17,7 @@
 #   S.stiffness_fixed.dat   the same with the exponent held
 #   S.phii_fit.dat   A A_err B B_err C C_err chi2_dof                                 Fig. 9
 #   paper_figN.dat   x y yerr "label" of the paper's numbers for figure N
+#   paper.gp         the same numbers as gnuplot variables (pipeline/paper_gp.jq; loaded by figures/style.gp)
 #   runs.dat         per run: series x seed sha wall_s threads steps stop_reason
 #   S.conv.dat       per point: blocks of (time, z_global = 2 contacts / N, KE) of its lowest seed's run
 #                    (runs/<sha>/observables.dat)
@@ -186,6 +187,8 @@ for fig in 2 3 4 5 6 7a 7b 8 9 9z; do
   jq -r --arg f "fig$fig" '.targets[] | select(.plot != null) | .plot[] | select(.figure == $f)
      | "\(.x) \(.y) \(.yerr // 0) \"\(.label)\""' paper_targets/targets.json >"$DATA/paper_fig$fig.dat"
 done
+# ... and as gnuplot variables (published values, errors, overlay labels, the Eq. 9 curve), loaded by style.gp
+jq -r -f pipeline/paper_gp.jq paper_targets/targets.json >"$DATA/paper.gp"
 
 # ---- captions -----------------------------------------------------------------------------------------------
 declare -A TITLE=(
@@ -250,7 +253,16 @@ Paper values from paper_targets/targets.json in black open symbols / dashed line
 EOF
   if [ "$fig" = convergence ]; then mv -f "$CAPS/figconvergence.caption.txt" "$CAPS/convergence.caption.txt"; fi
 done
-# Swap the new tables in, then the captions.
+# Swap the new tables in, then the captions. A swap interrupted between its two moves left $FINAL.old.PID behind:
+# removed here once that PID is gone (a live one is another tables.sh in its own swap).
+set +f
+for old in "$FINAL".old.*; do
+  [ -d "$old" ] || continue
+  pid=${old##*.}
+  case $pid in '' | *[!0-9]*) continue ;; esac
+  kill -0 "$pid" 2>/dev/null || rm -rf "$old"
+done
+set -f
 rm -rf "$FINAL.old.$$"
 if [ -d "$FINAL" ]; then mv "$FINAL" "$FINAL.old.$$"; fi
 mv "$DATA" "$FINAL"

@@ -35,6 +35,10 @@ endfunction()
 add_test(NAME pipeline.check_jq COMMAND ${SILBERT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/check_jq_test.sh ${_src})
 set_tests_properties(pipeline.check_jq PROPERTIES LABELS integration TIMEOUT 60)
 
+# One source for the paper's numbers (targets.json's Eq. 9 curve, overlay points, the figures' paper_* variables).
+add_test(NAME pipeline.paper_targets COMMAND ${SILBERT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/paper_targets_test.sh ${_src})
+set_tests_properties(pipeline.paper_targets PROPERTIES LABELS unit TIMEOUT 60)
+
 silbert_pipeline_fixture(anchor anchor anchor 900)
 silbert_pipeline_fixture(replication reduced replication 7200)
 
