@@ -7,7 +7,7 @@
 # is kept, no partial post-file is left, one line says what failed and the exit status is still 0 (a non-zero
 # exit would make `.DELETE_ON_ERROR` delete the new out.h5); pipeline/stage2.mk's own rule for the post-files
 # (run_one.sh --post) then retries them and fails the make, and the next make retries them again.
-# run_one.sh --post runs/<sha> -- only the post-files (missing or older than out.h5); exit 1 if one fails,
+# run_one.sh --post runs/<sha> -- only the post-files (missing or older than out.h5 or h5tool); exit 1 if one fails,
 #   0 without out.h5 (LOCAL_RUNS=no: not run here; the out.h5 rule reported it).
 # run_one.sh --check-env -- only the checks of THREADS, NICE and CHECKPOINT_EVERY below (pipeline/stage2.mk,
 #   pipeline/sweep.mk and pipeline/slurm/sweep.sh call it before any run).
@@ -57,12 +57,12 @@ dir=${1:?usage: run_one.sh [--post] runs/<sha> | run_one.sh --check-env}
 sha=$(basename "$dir")
 short=${sha%"${sha#????????????}"}
 
-# --- post-files: run.json and observables.dat from out.h5 (each missing or older than out.h5)
+# --- post-files: run.json and observables.dat from out.h5 (each missing, or older than out.h5 or h5tool)
 post_failed="" post_made="" made_json=0
 post_one() {  # post_one NAME H5TOOL-COMMAND
   f=$dir/$1 tmp=$dir/$1.tmp.$$
   # shellcheck disable=SC3013 # (-nt: dash and bash have it)
-  if [ -s "$f" ] && [ ! "$dir/out.h5" -nt "$f" ]; then return 0; fi
+  if [ -s "$f" ] && [ ! "$dir/out.h5" -nt "$f" ] && [ ! "$BIN/h5tool" -nt "$f" ]; then return 0; fi
   if "$BIN/h5tool" "$2" "$dir/out.h5" >"$tmp" 2>"$tmp.err" && mv -f "$tmp" "$f"; then
     rm -f "$tmp.err"; post_made="$post_made $1"; [ "$1" = run.json ] && made_json=1; return 0
   fi

@@ -52,9 +52,9 @@ include $(PLAN_DIR)/plan.mk
 
 # A run's post-files (run.json, observables.dat: h5tool info / observables of its out.h5) are targets of their
 # own: run_one.sh makes them after settle, and this rule remakes them when they are missing or older than out.h5
-# (a crash after settle, a failed post-step). A post-step failure fails this rule, never out.h5's, so
-# .DELETE_ON_ERROR cannot delete the run.
-%/run.json %/observables.dat: %/out.h5
+# (a crash after settle, a failed post-step) or than the h5tool that wrote them (a rebuilt h5tool: cheap, ~0.1 s a
+# run). A post-step failure fails this rule, never out.h5's, so .DELETE_ON_ERROR cannot delete the run.
+%/run.json %/observables.dat: %/out.h5 $(BIN)/h5tool
 	@$(PIPE)/run_one.sh --post $*
 
 results: $(PLAN_MEASURES) $(PLAN_FITS) $(PLAN_POSTS)

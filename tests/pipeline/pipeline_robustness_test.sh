@@ -5,7 +5,7 @@
 #   D2  fit_one.sh: a fit killed by a signal or failing with exit 4 leaves no fit.json and fails; exit 2 or 3
 #       (deterministic) leaves an {"error": ...} record and exit 0
 #   D3  run_one.sh with out.h5 but no run.json / observables.dat remakes them (and removes stale *.tmp);
-#       `make results` remakes a deleted run.json
+#       `make results` remakes a deleted run.json, and every post-file after h5tool is rebuilt
 #   D4  a failing post-step (h5tool) keeps out.h5 under make's .DELETE_ON_ERROR, leaves no partial post-file
 #   D14 THREADS=abc, NICE=99, CHECKPOINT_EVERY=abc are refused (exit 2, naming the variable) before a run dir
 #       is touched, by run_one.sh and by stage2.mk
@@ -205,6 +205,11 @@ check "D3 make after the failure: no settle rerun" hasnt "$tmp/make.out" "thread
 rm -f "$(find "$R" -name run.json | head -n 1)"
 mk results; rc=$?
 check "D3 make remakes a deleted run.json ($rc)" [ "$(find "$R" -name run.json | wc -l)" -eq 2 ]
+sleep 0.05; touch "$B/h5tool"   # a rebuilt h5tool
+mk results; rc=$?
+check "D3 make after a rebuilt h5tool: every post-file remade ($rc)" \
+  [ "$(find "$R" \( -name run.json -o -name observables.dat \) -newer "$B/h5tool" | wc -l)" -eq 4 ]
+check "D3 make after a rebuilt h5tool: no settle rerun" hasnt "$tmp/make.out" "threads"
 
 # D18: make killed (SIGTERM, as by a scheduler or `kill`) after settle has renamed a finished out.h5 into place but
 # before the rule ends: make must not delete it (it is whole: settle writes it under a temporary name).
