@@ -76,30 +76,34 @@ make_manifest() {
 rows() { grep -v '^#' "$1"; }   # manifest rows without comments
 
 # ---------------------------------------------------------------------------------------------- queue
-# queue_states: "sha state jobid_index" for every task of this profile's sweeps that Slurm still knows
+# queue_states: "sha state jobid_index reason" for every task of this profile's sweeps that Slurm still knows
 queue_states() {
   command -v squeue >/dev/null 2>&1 || return 0
   local out
   # only this user's jobs: another user's sweep of the same profile and commit has the same job names
-  out=$(squeue -h -r -u "$(id -un)" -o '%j|%K|%t|%i' 2>/dev/null) || { echo "! squeue-failed"; return 0; }
+  out=$(squeue -h -r -u "$(id -un)" -o '%j|%K|%t|%i|%r' 2>/dev/null) || { echo "! squeue-failed"; return 0; }
   printf '%s\n' "$out" | awk -F'|' -v p="silbert-$PROFILE-" -v plan="$PLAN" '
     index($1, p) == 1 && $2 ~ /^[0-9]+$/ {
       h = substr($1, length(p) + 1); f = plan "/sweep/" h ".tsv"
       if (!(h in loaded)) { loaded[h] = 1
         while ((getline line < f) > 0) if (line !~ /^#/) { split(line, c, "\t"); sha[h, c[1]] = c[2] } close(f) }
-      if ((h, $2) in sha) print sha[h, $2], $3, $4 }'
+      if ((h, $2) in sha) print sha[h, $2], $3, $4, ($5 == "" ? "-" : $5) }'
 }
 
 # run_state SHA -> done | running | failed | lost | pending   (QSTATE[sha] from queue_states)
 declare -A QSTATE=()
+# QHELD[sha]: the task is pending on a hold (reason JobHeldUser or JobHeldAdmin): queued, so never resubmitted, but
+# it runs only after `scontrol release`; status counts these separately
+declare -A QHELD=()
 QUEUE_FAILED=0
 load_queue() {
-  local s st
-  while read -r s st _; do
+  local s st reason
+  while read -r s st _ reason; do
     [ -n "$s" ] || continue
     if [ "$s" = "!" ]; then QUEUE_FAILED=1; continue; fi
     # a requeued task may be listed once; R wins over PD
     if [ "${QSTATE[$s]:-}" != R ]; then QSTATE[$s]=$st; fi
+    case ${QSTATE[$s]}:$reason in PD:JobHeld*) QHELD[$s]=1 ;; R:*) unset "QHELD[$s]" ;; esac
   done < <(queue_states)
 }
 run_state() {
@@ -239,10 +243,11 @@ status() {
   [ -f "$man" ] || die "no manifest $man (make sweep PROFILE=$PROFILE first)"
   load_queue
   declare -A T=() D=() R=() F=() P=()
-  local failed_lines="" nq=0 ckpt=0
+  local failed_lines="" nq=0 nh=0 ckpt=0
   while IFS=$'\t' read -r idx id _ seed _ series figs; do
     st=$(run_state "$id")
     [ -n "${QSTATE[$id]:-}" ] && nq=$((nq + 1))
+    [ -n "${QHELD[$id]:-}" ] && nh=$((nh + 1))
     [ "$st" = pending ] && [ -f "$RUNS/$id/checkpoint.h5" ] && ckpt=$((ckpt + 1))
     for f in ${figs//,/ } ALL; do
       T[$f]=$(( ${T[$f]:-0} + 1 ))
@@ -260,6 +265,10 @@ status() {
   done
   echo "(a run shared by several figures counts in each; 'all' counts it once; $nq in the Slurm queue," \
        "$ckpt pending with a checkpoint to resume)"
+  if [ $nh -gt 0 ]; then
+    echo "$nh of the queued tasks are held (JobHeldUser/JobHeldAdmin): they run only after scontrol release, and" \
+         "sweep-resubmit leaves them alone"
+  fi
   if [ -n "$failed_lines" ]; then
     echo "failed runs (index sha series seed: last log line; make sweep-resubmit PROFILE=$PROFILE reruns them):"
     printf '%s' "$failed_lines"

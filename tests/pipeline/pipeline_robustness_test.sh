@@ -15,6 +15,7 @@
 #   D13 sweep.sh submit: THREADS=abc refused before sbatch, a non-numeric job id is not appended to sweep.jobs
 #   D17 bootstrap.sh without dpkg-query, or not root without sudo: one message naming the tool, apt-get not run
 #   D18 make killed right after settle renamed its finished out.h5 into place keeps it (.PRECIOUS)
+#   D19 sweep.sh status/todo with a held task (stand-in squeue): counted as queued and held, not resubmitted
 set -uo pipefail
 src=$(cd "${1:?usage: pipeline_robustness_test.sh SOURCE_DIR}" && pwd)
 unset MAKEFLAGS MFLAGS MAKELEVEL THREADS NICE CHECKPOINT_EVERY LOCAL_RUNS SIGNAL_LEAD THROTTLE SLURM_TIME
@@ -240,6 +241,20 @@ check "D13 non-numeric job id: exit non-zero ($rc)" [ $rc -ne 0 ]
 check "D13 non-numeric job id: not appended to sweep.jobs" test ! -s "$R/plan/t/sweep.jobs"
 sub SBATCH_SAYS="4242;cluster1"; rc=$?
 check "D13 job id 4242;cluster1 recorded as 4242 ($rc)" test "$(cut -f1 "$R/plan/t/sweep.jobs" 2>/dev/null)" = 4242
+
+# D19: a held task (squeue reason JobHeldAdmin) is queued, not lost: status counts it apart, todo leaves it alone.
+# A stand-in squeue lists task 0 of job 4242 held and task 1 pending on priority.
+h=$(basename "$(cut -f2 "$R/plan/t/sweep.jobs")" .tsv)
+mkdir -p "$tmp/sq"
+printf '#!/bin/sh\nprintf "silbert-t-%s|0|PD|4242_0|JobHeldAdmin\\nsilbert-t-%s|1|PD|4242_1|Priority\\n"\n' "$h" "$h" >"$tmp/sq/squeue"
+chmod +x "$tmp/sq/squeue"
+find "$R" -name out.h5 -delete
+(cd "$root" && PATH=$tmp/sq:$PATH RUNS=$R bash pipeline/slurm/sweep.sh status t) >"$tmp/st.out" 2>&1; rc=$?
+check "D19 status with a held task: exit 0 ($rc)" [ $rc -eq 0 ]
+check "D19 status: both tasks in the queue" has "$tmp/st.out" "2 in the Slurm queue"
+check "D19 status: one of them held" has "$tmp/st.out" "1 of the queued tasks are held"
+(cd "$root" && PATH=$tmp/sq:$PATH RUNS=$R bash pipeline/slurm/sweep.sh todo t) >"$tmp/todo.out" 2>&1; rc=$?
+check "D19 todo: the queued tasks are not to do ($rc)" test $rc -eq 0 -a -z "$(tr -d "[:space:]" <"$tmp/todo.out")"
 
 # ---------------------------------------------------------------------------------------------- D17 bootstrap.sh
 mkdir -p "$tmp/bs1" "$tmp/bs2"
