@@ -37,7 +37,7 @@ left() { echo $(( BUDGET - ($(date +%s) - T0) )); }
 
 # ---------------------------------------------------------------------------------------------- 1. packages
 need_pkgs=()
-for p in slurmctld:slurm-wlm slurmd:slurm-wlm sbatch:slurm-client munged:munge h5diff:hdf5-tools; do
+for p in slurmctld:slurm-wlm slurmd:slurm-wlm sbatch:slurm-client munged:munge h5diff:hdf5-tools pgrep:procps; do
   command -v "${p%%:*}" >/dev/null 2>&1 || need_pkgs+=("${p#*:}")
 done
 if [ ${#need_pkgs[@]} -gt 0 ]; then
@@ -55,7 +55,7 @@ if [ ${#need_pkgs[@]} -gt 0 ]; then
     { [ $made_policy = 1 ] && rm -f /usr/sbin/policy-rc.d; tail -n 5 /tmp/slurm_test_apt.log; skip "apt-get install ${need_pkgs[*]} failed (offline?)"; }
   [ $made_policy = 1 ] && rm -f /usr/sbin/policy-rc.d
 fi
-for p in slurmctld slurmd sbatch squeue scontrol scancel munged munge unmunge h5diff jq; do
+for p in slurmctld slurmd sbatch squeue scontrol scancel munged munge unmunge h5diff jq pgrep; do
   command -v "$p" >/dev/null 2>&1 || skip "$p not available"
 done
 # The budget is the test's own work: it starts once the packages are there (a slow mirror is not a failure).
@@ -209,11 +209,15 @@ sha_of() { awk -F'\t' -v i="$1" '!/^#/ && $1 == i { print $2 }' "$MAN"; }
 
 # ---------------------------------------------------------------------------------------------- 4. interrupt row 0
 LONG=$(sha_of 0)
+# Signal once settle itself runs (its command line names the run's scene: task.sh and run_one.sh have set their
+# traps by then), plus 0.5 s for its own handler: row 0 has ~4 s of work here, so the margin does not rest on a
+# slow machine (the earlier fixed 2 s after sweep.running could be outrun by a machine twice as fast).
 for _ in $(seq 200); do
-  [ "$(squeue -h -j "${JID}_0" -o %t 2>/dev/null)" = R ] && [ -f "$RUNS/$LONG/sweep.running" ] && break
-  sleep 0.2
+  [ "$(squeue -h -j "${JID}_0" -o %t 2>/dev/null)" = R ] && [ -f "$RUNS/$LONG/sweep.running" ] &&
+    pgrep -f -- "$LONG/scene.toml" >/dev/null && break
+  sleep 0.1
 done
-sleep 2
+sleep 0.5
 if [ -f "$RUNS/$LONG/out.h5" ]; then fail "row 0 finished before it could be interrupted"; fi
 say "signalling ${JID}_0 (scancel --signal=TERM --batch)"
 # (scancel retries for minutes with "Job can not be altered now" once the task has requeued itself: bound it)
