@@ -81,11 +81,19 @@ class SimulationImpl final : public Simulation {
       s_.history = ContactHistory{};
     }
     if (carry) {
-      // Resume: the list is rebuilt without wrapping positions (a wrap changes rounding downstream), its
-      // reference positions restored (so the next rebuild happens at the same step), and the carried forces
-      // used for the next half kick. Pair forces are re-evaluated only for the contact report.
-      nl_.build(s_, skin_, false);
-      assign_from(nl_.pos_at_build, carry->pos_at_build);
+      // Resume: the list is rebuilt without wrapping positions (a wrap changes rounding downstream), from its
+      // reference positions (the positions it was built from in the interrupted run, so the next rebuild happens
+      // at the same step), and the carried forces used for the next half kick. Pair forces are re-evaluated only
+      // for the contact report. Built from the reference positions, not the current ones, the list is the one
+      // the interrupted run was using, pair for pair: a list of the current positions can hold other pairs near
+      // the cutoff, which changes no force (they do not touch) but shifts the audit's lane sums (pair index mod
+      // kLanes), so the elastic energy after the resume differed in its last bit until the next rebuild.
+      {
+        const std::vector<Vec3> now(s_.pos.begin(), s_.pos.end());
+        assign_from(s_.pos, carry->pos_at_build);
+        nl_.build(s_, skin_, false);  // positions only (neighbor.cpp); sets nl_.pos_at_build to the reference
+        assign_from(s_.pos, now);
+      }
       resize_pairs();
       if constexpr (Frictional) s_.history.rekey(nl_.keys);
       const State keep = s_;

@@ -187,4 +187,43 @@ TEST(Sorting, ExactAcrossCheckpointAndThreadCounts) {
   omp_set_num_threads(omp_get_num_procs());
 }
 
+// A resume rebuilds the neighbour list from the list's reference positions (integrator.cpp, the resume branch of
+// the constructor), so the resumed run's list is the interrupted run's, pair for pair, and so are the energy audit's
+// sums, whose lanes follow the pair index. Built from the current positions (before 2026-12-14) the list could hold
+// other pairs near the cutoff: no force changed (they do not touch), but energy_elastic one step after a resume
+// differed in its last bit (settle, N = 600, resumed at step 88333 of a falling pile). Here a falling gas, where
+// pairs cross the cutoff between rebuilds all the time, is resumed from its state and carry every 10 steps.
+TEST(Resume, RebuildsTheListItWasUsingAndItsEnergySums) {
+  Scene sc = pile_scene(0.5);
+  sc.n = 600;
+  sc.phi_initial = 0.13;
+  validate(sc);
+  auto sim = make_simulation(sc, make_initial_state(sc));
+  ASSERT_TRUE(sim->energy_audit());
+  for (int k = 0; k < 30000; ++k) sim->step();  // the gas falls onto the bed
+  const auto builds0 = sim->neighbors().builds;
+  int resumes = 0;
+  for (int k = 0; k < 4000; ++k) {
+    sim->step();
+    if (k % 10 != 0) continue;
+    const Simulation& now = *sim;
+    const Carry c = now.carry();
+    auto resumed = make_simulation(sc, now.state(), {}, &c);
+    ++resumes;
+    ASSERT_EQ(now.neighbors().keys, resumed->neighbors().keys) << "step " << k << ": not the same pairs in order";
+    sim->step();
+    resumed->step();
+    ++k;
+    const double ea = sim->energies().elastic, eb = resumed->energies().elastic;
+    ASSERT_EQ(0, std::memcmp(&ea, &eb, sizeof ea)) << "step " << k << ": elastic " << ea << " against " << eb;
+    const auto& pa = now.state().pos;
+    const auto& pb = static_cast<const Simulation&>(*resumed).state().pos;
+    ASSERT_EQ(0, std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Vec3))) << "step " << k;
+  }
+  EXPECT_EQ(resumes, 400);
+  std::printf("%d resumes, %lld list builds in their 4000 steps\n", resumes,
+              static_cast<long long>(sim->neighbors().builds - builds0));
+  EXPECT_GT(sim->neighbors().builds - builds0, 20) << "the lists must be rebuilt often for the check to mean anything";
+}
+
 }  // namespace
