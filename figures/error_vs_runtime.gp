@@ -2,8 +2,9 @@
 # as N grows (constant height and constant cell) and as the stop threshold tightens. Reads
 # figures/out/error_vs_runtime.dat (pipeline/evr.sh). Error bars: the measured 1-sigma of z and phi_f.
 wide = 1
-load "figures/style.gp"
+# (before style.gp, which loads the paper's numbers of a profile's tables unless datafile is set: this figure draws none)
 if (!exists("datafile")) datafile = "figures/out/error_vs_runtime.dat"
+load "figures/style.gp"
 set multiplot layout 1,2
 set logscale xy
 set format x "10^{%L}"

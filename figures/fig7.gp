@@ -17,9 +17,11 @@ if (has(ffa)) {
 zpaper = paper_zinf_mu0
 sets = "kn_mu0.5_e0.88 kn_mu0.5_e0.50 kn_mu0.5_e0.26 kn_mu10_e0.26"
 labs = "[0.5,0.88] [0.5,0.50] [0.5,0.26] [10,0.26]"
+# the paper's held exponent of each set (targets eq7_frictional_exponent_*), drawn when its fit reports none
+tids = "mu0p5_e0p88 mu0p5_e0p50 mu0p5_e0p26 mu10_e0p26"
 array Z[4]; array A[4]; array N[4]
 do for [i=1:4] {
-  Z[i] = NaN; A[i] = NaN; N[i] = 0.25
+  Z[i] = NaN; A[i] = NaN; N[i] = value("paper_eq7_frictional_exponent_".word(tids,i))
   ff = data."/".word(sets,i).".stiffness_fixed.dat"
   if (has(ff)) {
     stats ff u 1 nooutput; Z[i] = STATS_max
@@ -59,7 +61,7 @@ do for [i=1:4] { if (has(data."/".word(sets,i).".dat")) { anyb = 1 } }
 if (anyb) {
   plot for [i=1:4] (has(data."/".word(sets,i).".dat") ? data."/".word(sets,i).".dat" : "/dev/null") \
          u 1:2:3 w yerrorbars lt i t "[μ, ε] = ".word(labs,i), \
-       for [i=1:4] Z[i] + A[i] * x**(-N[i]) w l lt i t sprintf("z_∞ = %.2f (k_n^{-1/4})", Z[i]), \
+       for [i=1:4] Z[i] + A[i] * x**(-N[i]) w l lt i t sprintf("z_∞ = %.2f (k_n^{-%g})", Z[i], N[i]), \
        4 w l ls 102 t "z = 4"
 } else {
   plot 4 w l ls 102 t "z = 4 (no data)"

@@ -212,9 +212,9 @@ LONG=$(sha_of 0)
 # Signal once settle itself runs (its command line names the run's scene: task.sh and run_one.sh have set their
 # traps by then), plus 0.5 s for its own handler: row 0 has ~4 s of work here, so the margin does not rest on a
 # slow machine (the earlier fixed 2 s after sweep.running could be outrun by a machine twice as fast).
-for _ in $(seq 200); do
+for _ in $(seq 400); do
   [ "$(squeue -h -j "${JID}_0" -o %t 2>/dev/null)" = R ] && [ -f "$RUNS/$LONG/sweep.running" ] &&
-    pgrep -f -- "$LONG/scene.toml" >/dev/null && break
+    pgrep -f -- "settle .*$LONG/scene\.toml -o" >/dev/null && break
   sleep 0.1
 done
 sleep 0.5
