@@ -132,6 +132,22 @@ def evaluate($t):
         | {measured: $m, err: $e, verdict: (if $m - $k * $e > $s.bound then "PASS" else "FAIL" end),
            detail: "\($s.param) - \($k) sigma = \(($m - $k * $e) | sig3) vs bound \($s.bound)", runs: $runs}
       end
+  elif $s.type == "fits_differ" then
+    # One parameter of the same fit over several series (e.g. z_inf with the exponent held): every pair differs by
+    # more than k sigma (sigma of a difference: the two errors in quadrature). A missing or failed fit is MISSING.
+    [$s.series[] as $ser | {s: $ser, f: fitof($ser; $s.kind; $s.opts)}] as $fs
+    | runs_of([$s.series[] as $ser | pts($ser)[]]) as $runs
+    | [$fs[] | select(.f == null or .f.fit == null or .f.fit.error != null) | .s] as $bad
+    | if ($bad | length) > 0 then missing("fit not made or failed: " + ($bad | join(", ")); $runs)
+      else [$fs[] | {s, v: .f.fit.parameters[$s.param], e: (.f.fit.errors[$s.param] // 0)}] as $vs
+        | [range(0; $vs | length) as $i | range($i + 1; $vs | length) as $j | $vs[$i] as $a | $vs[$j] as $b
+           | ((($a.e | sq) + ($b.e | sq)) | sqrt) as $e
+           | {a: $a.s, b: $b.s, d: (($a.v - $b.v) | fabs), e: $e, n: ((($a.v - $b.v) | fabs) / ($e + 1e-300))}]
+        | min_by(.n) as $w
+        | {measured: $w.d, err: $w.e, verdict: (if $w.n > $k then "PASS" else "FAIL" end),
+           detail: "\($s.param): \([$vs[] | "\(.v | sig3) ± \(.e | sig3) (\(.s))"] | join(", ")); closest pair \($w.a) and \($w.b), \($w.n | sig3) sigma apart",
+           runs: $runs}
+      end
   elif $s.type == "profile" then
     # The published exponent must lie in the k-sigma chi2-profile interval (chi2 <= chi2_min + k^2); the free fit's
     # value +- sigma is shown when that fit converged. The profile has an answer when the free fit runs to the
@@ -338,13 +354,14 @@ def evaluate($t):
 # measurement yet -- a sweep in progress (LOCAL_RUNS=no), a point whose measurement failed -- would be a verdict on
 # a subset: it is MISSING instead, and the detail gives the subset's verdict.
 def series_types: ["monotonic", "plateau", "pz_shift", "pz_tail_fall", "zeta_below", "ftfn_collapse", "gr_peaks_weaken",
-  "plateau_differs", "eq9", "z_phii_limit", "greater", "profile", "eq8", "eq8_fails"];
+  "plateau_differs", "eq9", "z_phii_limit", "greater", "profile", "eq8", "eq8_fails", "fits_differ"];
 # the points of a series a test reads: x >= xmin for the tests that take it (not monotonic, which reads them all),
 # mu > 0 for zeta_below
 def used($t): if $t.test.type == "zeta_below" then .x > 0
   elif $t.test.xmin != null and $t.test.type != "monotonic" then .x >= ($t.test.xmin | num)
   else true end;
-def gaps($t): [($t.test | .series, .series_a, .series_b, .fit_series) | select(type == "string")] | unique
+def gaps($t): [($t.test | .series, .series_a, .series_b, .fit_series) | if type == "array" then .[] else . end
+    | select(type == "string")] | unique
   | map(. as $s | [pts($s)[] | select(used($t))] as $u
         | {s: $s, n: ($u | length), missing: ([$u[] | select(.measure == null)] | length)})
   | map(select(.missing > 0));

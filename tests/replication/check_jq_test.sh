@@ -6,7 +6,8 @@
 # eq8_fails (an interval open at the grid edge counts as open) and z_phii_limit (a straight line evaluated at the
 # fixed point of an Eq. 9 fit); rdf_window_info (the Eq. 6 exponent in a second window, INFO only); gr_split_peak
 # (a peak found away from its position fails), gr_peaks_weaken (errors are measure's g_err, not made from a pair
-# count), pz_shift (a histogram that does not move fails), and a series claim with a point not measured (MISSING).
+# count), pz_shift (a histogram that does not move fails), a series claim with a point not measured (MISSING), and
+# fits_differ (every pair of one fit parameter over several series more than k sigma apart).
 set -euo pipefail
 ROOT=${1:?usage: check_jq_test.sh ROOT}
 tmp=$(mktemp -d)
@@ -155,4 +156,20 @@ expect MISSING "$(verdict t_plat "$(zpt a 0 6.1 0.01),$(zpt a 1 4.8 0.01),$(nopt
 zfit='{"series": "a", "kind": "stiffness", "opts": "", "fit": {"parameters": {"z_inf": 4.8}, "errors": {"z_inf": 0.01}}}'
 expect PASS "$(verdict t_fitval "$(zpt a 1 4.8 0.01),$(zpt a 10 4.8 0.01)" "$zfit")" "fit value, all measured"
 expect MISSING "$(verdict t_fitval "$(zpt a 1 4.8 0.01),$(nopt a 10)" "$zfit")" "fit value, a point missing"
+
+# ---- fits_differ: one parameter of one fit over several series, every pair more than k sigma apart ----------------
+cat >"$tmp/targets.json" <<'EOF6'
+{"targets": [{"id": "t_fd", "test": {"type": "fits_differ", "series": ["a", "b", "c"], "kind": "stiffness",
+  "opts": "--fix-exponent 0.25", "param": "z_inf"}, "tolerance": {"p": {"nsigma": 2}}}]}
+EOF6
+zf() { echo "{\"series\": \"$1\", \"kind\": \"stiffness\", \"opts\": \"--fix-exponent 0.25\", \"fit\": {\"parameters\": {\"z_inf\": $2}, \"errors\": {\"z_inf\": $3}}}"; }
+three="$(zpt a 1 4.8 0.01),$(zpt b 1 4.6 0.01),$(zpt c 1 4.5 0.01)"
+# 4.8, 4.6, 4.5 +- 0.01: the closest pair (b, c) 7.1 sigma apart
+expect "PASS 0.100" "$(grade t_fd "$three" "$(zf a 4.8 0.01),$(zf b 4.6 0.01),$(zf c 4.5 0.01)" | awk '{printf "%s %.3f", $1, $2}')" \
+  "three limits apart (measured: the closest pair's difference)"
+# a and c 0.02 apart with errors 0.01 (1.4 sigma): the far pairs must not hide the close one
+expect FAIL "$(verdict t_fd "$three" "$(zf a 4.8 0.01),$(zf b 4.6 0.01),$(zf c 4.78 0.01)")" "two limits 1.4 sigma apart"
+expect MISSING "$(verdict t_fd "$three" "$(zf a 4.8 0.01),$(zf b 4.6 0.01)")" "one fit not made"
+expect MISSING "$(verdict t_fd "$(zpt a 1 4.8 0.01),$(zpt b 1 4.6 0.01),$(nopt c 1)" "$(zf a 4.8 0.01),$(zf b 4.6 0.01),$(zf c 4.5 0.01)")" \
+  "a point of one series not measured"
 exit $fail
