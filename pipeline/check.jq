@@ -141,8 +141,8 @@ def evaluate($t):
     | if ($bad | length) > 0 then missing("fit not made or failed: " + ($bad | join(", ")); $runs)
       else [$fs[] | {s, v: .f.fit.parameters[$s.param], e: (.f.fit.errors[$s.param] // 0)}] as $vs
         | [range(0; $vs | length) as $i | range($i + 1; $vs | length) as $j | $vs[$i] as $a | $vs[$j] as $b
-           | ((($a.e | sq) + ($b.e | sq)) | sqrt) as $e
-           | {a: $a.s, b: $b.s, d: (($a.v - $b.v) | fabs), e: $e, n: ((($a.v - $b.v) | fabs) / ($e + 1e-300))}]
+           | (($a.v - $b.v) | fabs) as $d | ((($a.e | sq) + ($b.e | sq)) | sqrt) as $e
+           | {a: $a.s, b: $b.s, d: $d, e: $e, n: ($d / ($e + 1e-300))}]
         | min_by(.n) as $w
         | {measured: $w.d, err: $w.e, verdict: (if $w.n > $k then "PASS" else "FAIL" end),
            detail: "\($s.param): \([$vs[] | "\(.v | sig3) ± \(.e | sig3) (\(.s))"] | join(", ")); closest pair \($w.a) and \($w.b), \($w.n | sig3) sigma apart",

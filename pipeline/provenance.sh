@@ -1,8 +1,9 @@
 # provenance.sh -- sourced (bash) by check.sh and tables.sh: the run records they read, and who made the derived
 # files. PIPE_DIR: this directory; BIN as for run_one.sh.
-#   ensure_run_json DIR    make runs/<sha>/run.json (and observables.dat) from out.h5 when missing or older than
-#                          it or than $BIN/h5tool, through `run_one.sh --post`, the one writer of those files; a failure leaves them
-#                          missing (the run then counts as not done) and is not an error here
+#   ensure_run_json DIR    make runs/<sha>/run.json (and observables.dat) through `run_one.sh --post`, the one
+#                          writer of those files and the one place that decides when they are stale (~2 ms when
+#                          they are current); a failure leaves them missing (the run then counts as not done) and
+#                          is not an error here
 #   checkout_id            this checkout's commit, "(uncommitted changes)" appended when tracked files differ from
 #                          it (the reports being rewritten, paper_targets/REPORT*.md, do not count)
 #   run_builds DIR...      "c62d8c4d93fa (70 runs), e6fd4e2212cb (4 runs)": the settle commits of the runs that have
@@ -12,9 +13,6 @@ PIPE_DIR=${PIPE_DIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)}
 ensure_run_json() {
   local d=$1
   [ -f "$d/out.h5" ] || return 0
-  if [ -s "$d/run.json" ] && [ ! "$d/out.h5" -nt "$d/run.json" ] && [ ! "$BIN/h5tool" -nt "$d/run.json" ]; then
-    return 0
-  fi
   # THREADS etc. are not this step's business: run_one.sh checks them only for runs
   THREADS= NICE= CHECKPOINT_EVERY= BIN="$BIN" sh "$PIPE_DIR/run_one.sh" --post "$d" >/dev/null 2>&1 || true
 }
