@@ -25,18 +25,21 @@ endif
 # Options that change a cached measurement or fit without changing its inputs (RDF_WINDOW, RDF_WIDE_WINDOW,
 # MEASURE_OPTS, SERIES_OPTS) each have a stamp file, runs/.options/NAME, holding the value. It is rewritten only
 # when the value differs from the one in it, and so becomes newer than every result made before: the results that
-# depend on it (plan.sh's rules) are redone, and not reused under another value. (Two makes over one cache with
-# different values at once can still mix them: the cache holds one value's results at a time.) Computed before
-# the plan is read, whose prerequisites name these variables; a value's single quotes are escaped for the shell.
-opt_stamp = $(shell mkdir -p $(RUNS)/.options && f=$(RUNS)/.options/$(1) && v='$(subst ','\'',$(2))' && \
-  { [ -f $$f ] && [ "$$(cat $$f)" = "$$v" ] || { printf '%s' "$$v" > $$f.tmp.$$$$ && mv -f $$f.tmp.$$$$ $$f; }; } && echo $$f)
-RDF_WINDOW_STAMP := $(call opt_stamp,rdf_window,$(RDF_WINDOW))
-RDF_WIDE_WINDOW_STAMP := $(call opt_stamp,rdf_wide_window,$(RDF_WIDE_WINDOW))
-MEASURE_OPTS_STAMP := $(call opt_stamp,measure_opts,$(MEASURE_OPTS))
-SERIES_OPTS_STAMP := $(call opt_stamp,series_opts,$(SERIES_OPTS))
-ifeq ($(and $(RDF_WINDOW_STAMP),$(RDF_WIDE_WINDOW_STAMP),$(MEASURE_OPTS_STAMP),$(SERIES_OPTS_STAMP)),)
-$(error cannot write the option stamps in $(RUNS)/.options/ (is $(RUNS) writable?))
+# depend on it (plan.sh's rules) are redone, and not reused under another value. The cache holds one value's results
+# at a time, so a make is refused while another make that uses other values runs over the same cache
+# (pipeline/options_guard.sh, which also writes the stamps). Done before the plan is read, whose prerequisites name
+# the stamps. MAKE_PID: this make's process (the parent of the shell that $(shell) starts).
+MAKE_PID := $(shell echo $$PPID)
+OPTIONS_GUARD := $(shell RDF_WINDOW='$(subst ','\'',$(RDF_WINDOW))' RDF_WIDE_WINDOW='$(subst ','\'',$(RDF_WIDE_WINDOW))' \
+  MEASURE_OPTS='$(subst ','\'',$(MEASURE_OPTS))' SERIES_OPTS='$(subst ','\'',$(SERIES_OPTS))' \
+  sh $(PIPE)/options_guard.sh '$(RUNS)' '$(MAKE_PID)' 2>&1)
+ifneq ($(OPTIONS_GUARD),)
+$(error $(OPTIONS_GUARD))
 endif
+RDF_WINDOW_STAMP := $(RUNS)/.options/rdf_window
+RDF_WIDE_WINDOW_STAMP := $(RUNS)/.options/rdf_wide_window
+MEASURE_OPTS_STAMP := $(RUNS)/.options/measure_opts
+SERIES_OPTS_STAMP := $(RUNS)/.options/series_opts
 export SERIES_OPTS_STAMP MEASURE_OPTS SERIES_OPTS
 
 PLAN_DIR := $(RUNS)/plan/$(PROFILE)

@@ -5,7 +5,7 @@ add_test(NAME pipeline.run_one_env COMMAND ${SILBERT_BASH_PIPELINE} ${CMAKE_CURR
 set_tests_properties(pipeline.run_one_env PROPERTIES LABELS unit TIMEOUT 30)
 
 # The pipeline scripts (plan.sh, run_one.sh, fit_one.sh, stage2.mk, slurm/sweep.sh, bootstrap.sh) against bad
-# input and failures, with stand-in settle, h5tool, measure, fit and sbatch: no build products, ~2 s (jq, make).
+# input and failures, with stand-in settle, h5tool, measure, fit and sbatch: no build products, ~8 s (jq, make).
 add_test(NAME pipeline.robustness COMMAND ${SILBERT_BASH_PIPELINE} ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_robustness_test.sh
                                           ${PROJECT_SOURCE_DIR})
 set_tests_properties(pipeline.robustness PROPERTIES LABELS integration TIMEOUT 60)

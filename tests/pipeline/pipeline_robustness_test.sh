@@ -16,6 +16,8 @@
 #   D17 bootstrap.sh without dpkg-query, or not root without sudo: one message naming the tool, apt-get not run
 #   D18 make killed right after settle renamed its finished out.h5 into place keeps it (.PRECIOUS)
 #   D19 sweep.sh status/todo with a held task (stand-in squeue): counted as queued and held, not resubmitted
+#   D20 the option stamps: a new MEASURE_OPTS redoes the measurements, the same one does not; a make is refused
+#       (exit 2, naming the option and both values) while another make with other values runs over the same cache
 set -uo pipefail
 src=$(cd "${1:?usage: pipeline_robustness_test.sh SOURCE_DIR}" && pwd)
 unset MAKEFLAGS MFLAGS MAKELEVEL THREADS NICE CHECKPOINT_EVERY LOCAL_RUNS SIGNAL_LEAD THROTTLE SLURM_TIME
@@ -226,6 +228,42 @@ check "D18 make killed after settle's rename: the finished out.h5 kept" [ "$(fin
 check "D18 make killed after settle's rename: make did not delete it" hasnt "$tmp/make.out" "Deleting file"
 mk results; rc=$?
 check "D18 make after the kill: exit 0, both runs there ($rc)" [ $rc -eq 0 -a "$(find "$R" -name out.h5 | wc -l)" -eq 2 ]
+
+# D20: the option stamps (stage2.mk, options_guard.sh). A new value rewrites its stamp and redoes what depends on it;
+# the same value leaves it alone; a make is refused while another make over the same cache runs with another value,
+# and not while one runs with the same values or once that make has ended.
+st=$R/.options/measure_opts
+mk MEASURE_OPTS=--a results; rc=$?
+check "D20 MEASURE_OPTS=--a: exit 0, the stamp holds it ($rc)" test $rc -eq 0 -a "$(cat "$st" 2>/dev/null)" = --a
+cp -p "$st" "$tmp/stamp.before"; sleep 0.05
+mk MEASURE_OPTS=--a results; rc=$?
+check "D20 the same value again: stamp not rewritten ($rc)" test $rc -eq 0 -a ! "$st" -nt "$tmp/stamp.before"
+m1=$(find "$R" -name measure.json | head -n 1)
+mk MEASURE_OPTS=--b results; rc=$?
+check "D20 a new value: stamp rewritten, the measurements redone ($rc)" \
+  test $rc -eq 0 -a "$(cat "$st")" = --b -a -n "$m1" -a "$m1" -nt "$tmp/stamp.before"
+find "$R" \( -name out.h5 -o -name run.json -o -name observables.dat -o -name 'log*' \) -delete
+(cd "$root" && SETTLE_SLOW=3 exec make --no-print-directory -f pipeline/stage2.mk PROFILE=t BIN="$B" RUNS="$R" -j1 \
+  MEASURE_OPTS=--a results) >"$tmp/make1.out" 2>&1 &
+mpid=$!
+for _ in $(seq 100); do [ -n "$(find "$R" -name out.h5)" ] && break; sleep 0.1; done
+mk MEASURE_OPTS=--b results; rc=$?
+check "D20 another value while a make runs: refused ($rc)" [ $rc -eq 2 ]
+check "D20 the refusal names the option, both values and the other make" \
+  has "$tmp/make.out" "MEASURE_OPTS='--b': another make (pid [0-9]*) is using the cache .* with MEASURE_OPTS='--a'"
+check "D20 the refusal leaves the stamp as the running make wrote it" test "$(cat "$st")" = --a
+check "D20 the refusal started nothing" hasnt "$tmp/make.out" "threads"
+mk MEASURE_OPTS=--a RDF_WINDOW="1e-4 1e-2" results; rc=$?
+check "D20 another RDF_WINDOW while a make runs: refused, named ($rc)" test $rc -eq 2 && has "$tmp/make.out" "RDF_WINDOW='1e-4 1e-2'"
+mk MEASURE_OPTS=--a results; rc=$?
+check "D20 the same values while a make runs: not refused ($rc)" [ $rc -eq 0 ]
+wait $mpid; rc=$?
+check "D20 the first make ends well ($rc)" [ $rc -eq 0 ]
+printf 'start\t0\nMEASURE_OPTS\t--c\n' >"$R/.options/users/$$"   # a live pid with another start time: a reused pid
+mk MEASURE_OPTS=--b results; rc=$?
+check "D20 once the other make has ended (and past a reused pid): the new value runs ($rc)" \
+  test $rc -eq 0 -a "$(cat "$st")" = --b
+check "D20 the records of ended makes are dropped" test ! -e "$R/.options/users/$$" -a ! -e "$R/.options/users/$mpid"
 
 # ---------------------------------------------------------------------------------------------- D13 sweep.sh submit
 sub() { (cd "$root" && env RUNS="$R" SBATCH="$B/sbatch" "$@" bash pipeline/slurm/sweep.sh submit t) >"$tmp/sub.out" 2>&1; }

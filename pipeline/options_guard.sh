@@ -1,0 +1,79 @@
+#!/bin/sh
+# options_guard.sh RUNS MAKE_PID -- the option stamps of one cache, and the guard that keeps two makes with
+# different option values off it at the same time (pipeline/stage2.mk calls it once, while it reads its makefile).
+#
+# The options that change a cached measurement or fit without changing its inputs come in the environment:
+# RDF_WINDOW, RDF_WIDE_WINDOW, MEASURE_OPTS, SERIES_OPTS. Each has a stamp, RUNS/.options/NAME, that holds its value
+# and is rewritten only when the value changes, so that it is newer than every result made under the old value.
+# The cache holds one value's results at a time, so a second make that asked for another value while the first
+# runs would mix them: results made under one value would stand, newer than the stamp, for the other.
+#
+# So every make that uses the cache leaves a record, RUNS/.options/users/PID: its pid, the start time of that
+# process (so that a reused pid is not taken for it), and its four values. Under a lock on RUNS/.options/.lock this
+# script
+#   1. drops the records of makes that have ended;
+#   2. refuses (one message on stdout, naming the option, both values and the other make; exit 2) when a make that
+#      is still running uses another value of some option;
+#   3. writes this make's record and the stamps, and prints nothing.
+# Makes with the same values share the cache as before (each run has its own lock: run_one.sh).
+set -u
+runs=${1:?usage: options_guard.sh RUNS MAKE_PID}
+pid=${2:?usage: options_guard.sh RUNS MAKE_PID}
+dir=$runs/.options
+mkdir -p "$dir/users" 2>/dev/null || { echo "cannot write the option stamps in $dir/ (is $runs writable?)"; exit 2; }
+
+# The start time of process $1 (field 22 of /proc/PID/stat, counted after the command name, which may hold spaces),
+# or nothing when there is no such process.
+start_of() {
+  [ -r "/proc/$1/stat" ] || return 0
+  sed 's/^.*) //' "/proc/$1/stat" 2>/dev/null | cut -d' ' -f20
+}
+
+value_of() {  # value_of NAME: the value this make asks for
+  case $1 in
+    RDF_WINDOW) printf '%s' "${RDF_WINDOW:-}" ;;
+    RDF_WIDE_WINDOW) printf '%s' "${RDF_WIDE_WINDOW:-}" ;;
+    MEASURE_OPTS) printf '%s' "${MEASURE_OPTS:-}" ;;
+    SERIES_OPTS) printf '%s' "${SERIES_OPTS:-}" ;;
+  esac
+}
+
+guarded() {
+  me_start=$(start_of "$pid")
+  for rec in "$dir"/users/*; do
+    [ -f "$rec" ] || continue
+    other=$(basename "$rec")
+    [ "$other" = "$pid" ] && continue
+    if [ "$(start_of "$other")" != "$(sed -n 's/^start\t//p' "$rec")" ]; then
+      rm -f "$rec"  # that make has ended
+      continue
+    fi
+    for name in RDF_WINDOW RDF_WIDE_WINDOW MEASURE_OPTS SERIES_OPTS; do
+      mine=$(value_of "$name")
+      theirs=$(sed -n "s/^$name\t//p" "$rec")
+      if [ "$mine" != "$theirs" ]; then
+        echo "$name='$mine': another make (pid $other) is using the cache $runs with $name='$theirs', and the cache" \
+          "holds one value's results at a time. Wait for it to end, or give this make a cache of its own (RUNS=DIR)."
+        exit 2
+      fi
+    done
+  done
+  tmp=$dir/users/$pid.tmp
+  {
+    printf 'start\t%s\n' "$me_start"
+    for name in RDF_WINDOW RDF_WIDE_WINDOW MEASURE_OPTS SERIES_OPTS; do printf '%s\t%s\n' "$name" "$(value_of "$name")"; done
+  } >"$tmp" && mv -f "$tmp" "$dir/users/$pid" || { echo "cannot write $dir/users/$pid"; exit 2; }
+  for pair in rdf_window:RDF_WINDOW rdf_wide_window:RDF_WIDE_WINDOW measure_opts:MEASURE_OPTS series_opts:SERIES_OPTS; do
+    f=$dir/${pair%%:*}
+    v=$(value_of "${pair#*:}")
+    if [ ! -f "$f" ] || [ "$(cat "$f")" != "$v" ]; then
+      printf '%s' "$v" >"$f.tmp.$$" && mv -f "$f.tmp.$$" "$f" || { echo "cannot write $f"; exit 2; }
+    fi
+  done
+}
+
+if command -v flock >/dev/null 2>&1; then
+  exec 9>>"$dir/.lock"
+  flock 9 || { echo "flock on $dir/.lock failed (no locking on this file system?)"; exit 2; }
+fi
+guarded
