@@ -47,7 +47,8 @@ pipeline-report: pipeline-plan
 	+@$(if $(strip $(FIGS)),echo "report: FIGS=$(FIGS) is a subset of the profile: no report (run it without FIGS)" >&2; exit 2,$(PIPE_STAGE2) report)
 
 # Error against run time: the evr profile (N from 500 to 8000, stop threshold 1e-5 .. 1e-8 mgd, mu = 0 and
-# 0.5) plus figures/out/error_vs_runtime.{png,pdf} and a table in paper_targets/REPORT.md.
+# 0.5) plus figures/out/error_vs_runtime.{png,pdf,dat,md}; the next reduced report (check.sh --report) adds the .md
+# table to paper_targets/REPORT.md.
 pipeline-evr:
 	+@$(MAKE) --no-print-directory pipeline-plan PROFILE=evr FIGS=
 	+@$(MAKE) --no-print-directory -f pipeline/stage2.mk PROFILE=evr BIN=$(PIPE_BIN) RUNS=$(RUNS) results tables convergence

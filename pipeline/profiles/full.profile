@@ -10,7 +10,7 @@ set packing.n=20000 packing.cell=[20,20] run.frame_every=250000 run.energy_audit
 seeds 1 2 3
 sweep mu_e0.88        2,3,4,5,6,8  contact.mu  0 0.01 0.05 0.1 0.2 0.3 0.5 0.7 1 2 5 10  ; contact.restitution=0.88
 sweep mu_e0.26        2,3          contact.mu  0 0.01 0.05 0.1 0.2 0.3 0.5 0.7 1 2 5 10  ; contact.restitution=0.26
-sweep kn_mu0_e0.88    7a  contact.kn+run.ke_stop+run.max_steps  2e5+1e-8+50000000 6e5+4.4e-9+50000000 2e6+1.8e-9+50000000 6e6+7.6e-10+50000000 2e7+3.2e-10+100000000 6e7+1.4e-10+100000000 2e8+5.6e-11+200000000 6e8+2.4e-11+200000000 2e9+1e-11+200000000  ; contact.mu=0 contact.restitution=0.88
+sweep kn_mu0_e0.88    7a  contact.kn+run.ke_stop+run.max_steps  2e5+1e-8+50000000 6e5+4.4e-9+50000000 2e6+1.8e-9+50000000 6e6+7.8e-10+50000000 2e7+3.2e-10+100000000 6e7+1.4e-10+100000000 2e8+5.6e-11+200000000 6e8+2.5e-11+200000000 2e9+1e-11+200000000  ; contact.mu=0 contact.restitution=0.88
 sweep kn_mu0.5_e0.88  7b  contact.kn+run.ke_stop+run.max_steps  2e5+1e-8+50000000 2e6+1.8e-9+50000000 2e7+3.2e-10+100000000 2e8+5.6e-11+200000000 2e9+1e-11+200000000  ; contact.mu=0.5 contact.restitution=0.88
 sweep kn_mu0.5_e0.50  7b  contact.kn+run.ke_stop+run.max_steps  2e5+1e-8+50000000 2e6+1.8e-9+50000000 2e7+3.2e-10+100000000 2e8+5.6e-11+200000000 2e9+1e-11+200000000  ; contact.mu=0.5 contact.restitution=0.50
 sweep kn_mu0.5_e0.26  7b  contact.kn+run.ke_stop+run.max_steps  2e5+1e-8+50000000 2e6+1.8e-9+50000000 2e7+3.2e-10+100000000 2e8+5.6e-11+200000000 2e9+1e-11+200000000  ; contact.mu=0.5 contact.restitution=0.26
