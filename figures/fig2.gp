@@ -9,10 +9,11 @@ set mxtics 10
 set yrange [4.0:6.6]
 set ytics 0.5
 f1 = data."/mu_e0.88.dat"; f2 = data."/mu_e0.26.dat"; fp = data."/paper_fig2.dat"
-set arrow from 0.002,6 to 20,6 nohead ls 102
-set arrow from 0.002,4 to 20,4 nohead ls 102
-set label "isostatic z_n = 6" at 2,6.07 font ",9" tc rgb "#555555"
-set label "z_f = 4" at 2,4.07 font ",9" tc rgb "#555555"
+zn = paper_isostatic_frictionless; zf = paper_isostatic_frictional
+set arrow from 0.002,zn to 20,zn nohead ls 102
+set arrow from 0.002,zf to 20,zf nohead ls 102
+set label sprintf("isostatic z_n = %g", zn) at 2,zn+0.07 font ",9" tc rgb "#555555"
+set label sprintf("z_f = %g", zf) at 2,zf+0.07 font ",9" tc rgb "#555555"
 plot \
   (has(f1) ? f1 : "/dev/null") u (mux($1)):2:3 w yerrorlines lt 1 t "ε = 0.88", \
   (has(f2) ? f2 : "/dev/null") u (mux($1)):2:3 w yerrorlines lt 2 t "ε = 0.26", \

@@ -46,11 +46,12 @@ if (has(fa)) {
   set yrange [5.95:*]
   plot fa u 1:2:3 w yerrorbars lt 1 t "this work", \
     zi + aa * x**(-an) w l lt 1 t sprintf("Eq. 7: z_∞ = %.3f, α_n = %.3f%s", zi, an, fixed ? " (held)" : ""), \
-    6 w l ls 102 t "z = 6", \
+    paper_isostatic_frictionless w l ls 102 t sprintf("z = %g", paper_isostatic_frictionless), \
     zpaper w l ls 100 t sprintf("paper: z_∞ = %.2f ± %.2f, α_n = %.3f", zpaper, paper_zinf_mu0_err, paper_alphan_mu0)
 } else {
   set xrange [1e5:1e10]
-  plot 6 w l ls 102 t "z = 6", zpaper w l ls 100 t "paper z_∞ (no data)"
+  plot paper_isostatic_frictionless w l ls 102 t sprintf("z = %g", paper_isostatic_frictionless), \
+    zpaper w l ls 100 t "paper z_∞ (no data)"
 }
 # ---- (b)
 set title "(b) frictional"
@@ -62,8 +63,8 @@ if (anyb) {
   plot for [i=1:4] (has(data."/".word(sets,i).".dat") ? data."/".word(sets,i).".dat" : "/dev/null") \
          u 1:2:3 w yerrorbars lt i t "[μ, ε] = ".word(labs,i), \
        for [i=1:4] Z[i] + A[i] * x**(-N[i]) w l lt i t sprintf("z_∞ = %.2f (k_n^{-%g})", Z[i], N[i]), \
-       4 w l ls 102 t "z = 4"
+       paper_isostatic_frictional w l ls 102 t sprintf("z = %g", paper_isostatic_frictional)
 } else {
-  plot 4 w l ls 102 t "z = 4 (no data)"
+  plot paper_isostatic_frictional w l ls 102 t sprintf("z = %g (no data)", paper_isostatic_frictional)
 }
 unset multiplot
