@@ -27,12 +27,13 @@ endif
 # when the value differs from the one in it, and so becomes newer than every result made before: the results that
 # depend on it (plan.sh's rules) are redone, and not reused under another value. The cache holds one value's results
 # at a time, so a make is refused while another make that uses other values runs over the same cache
-# (pipeline/options_guard.sh, which also writes the stamps). Done before the plan is read, whose prerequisites name
-# the stamps. MAKE_PID: this make's process (the parent of the shell that $(shell) starts).
+# (pipeline/options_guard.sh, which also writes the stamps; its refusal comes on stdout, its warnings on stderr).
+# Done before the plan is read, whose prerequisites name the stamps. MAKE_PID: this make's process (the parent of the
+# shell that $(shell) starts).
 MAKE_PID := $(shell echo $$PPID)
 OPTIONS_GUARD := $(shell RDF_WINDOW='$(subst ','\'',$(RDF_WINDOW))' RDF_WIDE_WINDOW='$(subst ','\'',$(RDF_WIDE_WINDOW))' \
   MEASURE_OPTS='$(subst ','\'',$(MEASURE_OPTS))' SERIES_OPTS='$(subst ','\'',$(SERIES_OPTS))' \
-  sh $(PIPE)/options_guard.sh '$(RUNS)' '$(MAKE_PID)' 2>&1)
+  sh $(PIPE)/options_guard.sh '$(RUNS)' '$(MAKE_PID)')
 ifneq ($(OPTIONS_GUARD),)
 $(error $(OPTIONS_GUARD))
 endif

@@ -17,7 +17,8 @@
 #   D18 make killed right after settle renamed its finished out.h5 into place keeps it (.PRECIOUS)
 #   D19 sweep.sh status/todo with a held task (stand-in squeue): counted as queued and held, not resubmitted
 #   D20 the option stamps: a new MEASURE_OPTS redoes the measurements, the same one does not; a make is refused
-#       (exit 2, naming the option and both values) while another make with other values runs over the same cache
+#       (exit 2, naming the option and both values as they are) while another make with other values runs over the
+#       same cache, not with the same values, nor past ended makes' records and stray files; flock failing warns
 set -uo pipefail
 src=$(cd "${1:?usage: pipeline_robustness_test.sh SOURCE_DIR}" && pwd)
 unset MAKEFLAGS MFLAGS MAKELEVEL THREADS NICE CHECKPOINT_EVERY LOCAL_RUNS SIGNAL_LEAD THROTTLE SLURM_TIME
@@ -239,14 +240,16 @@ cp -p "$st" "$tmp/stamp.before"; sleep 0.05
 mk MEASURE_OPTS=--a results; rc=$?
 check "D20 the same value again: stamp not rewritten ($rc)" test $rc -eq 0 -a ! "$st" -nt "$tmp/stamp.before"
 m1=$(find "$R" -name measure.json | head -n 1)
+sleep 0.05; touch "$tmp/before.b"; sleep 0.05
 mk MEASURE_OPTS=--b results; rc=$?
 check "D20 a new value: stamp rewritten, the measurements redone ($rc)" \
-  test $rc -eq 0 -a "$(cat "$st")" = --b -a -n "$m1" -a "$m1" -nt "$tmp/stamp.before"
+  test $rc -eq 0 -a "$(cat "$st")" = --b -a -n "$m1" -a "$m1" -nt "$tmp/before.b"
 find "$R" \( -name out.h5 -o -name run.json -o -name observables.dat -o -name 'log*' \) -delete
 (cd "$root" && SETTLE_SLOW=3 exec make --no-print-directory -f pipeline/stage2.mk PROFILE=t BIN="$B" RUNS="$R" -j1 \
   MEASURE_OPTS=--a results) >"$tmp/make1.out" 2>&1 &
 mpid=$!
 for _ in $(seq 100); do [ -n "$(find "$R" -name out.h5)" ] && break; sleep 0.1; done
+check "D20 (the first make is still running)" kill -0 $mpid
 mk MEASURE_OPTS=--b results; rc=$?
 check "D20 another value while a make runs: refused ($rc)" [ $rc -eq 2 ]
 check "D20 the refusal names the option, both values and the other make" \
@@ -254,16 +257,33 @@ check "D20 the refusal names the option, both values and the other make" \
 check "D20 the refusal leaves the stamp as the running make wrote it" test "$(cat "$st")" = --a
 check "D20 the refusal started nothing" hasnt "$tmp/make.out" "threads"
 mk MEASURE_OPTS=--a RDF_WINDOW="1e-4 1e-2" results; rc=$?
-check "D20 another RDF_WINDOW while a make runs: refused, named ($rc)" test $rc -eq 2 && has "$tmp/make.out" "RDF_WINDOW='1e-4 1e-2'"
+check "D20 another RDF_WINDOW while a make runs: refused ($rc)" [ $rc -eq 2 ]
+check "D20 that refusal names RDF_WINDOW and its value" has "$tmp/make.out" "RDF_WINDOW='1e-4 1e-2'"
+check "D20 (the first make is still running)" kill -0 $mpid
 mk MEASURE_OPTS=--a results; rc=$?
 check "D20 the same values while a make runs: not refused ($rc)" [ $rc -eq 0 ]
 wait $mpid; rc=$?
 check "D20 the first make ends well ($rc)" [ $rc -eq 0 ]
 printf 'start\t0\nMEASURE_OPTS\t--c\n' >"$R/.options/users/$$"   # a live pid with another start time: a reused pid
+: >"$R/.options/users/12345.tmp"   # an interrupted guard's temporary file
+printf 'start\t\nMEASURE_OPTS\t--c\n' >"$R/.options/users/999999999"  # no such process, no start time
 mk MEASURE_OPTS=--b results; rc=$?
-check "D20 once the other make has ended (and past a reused pid): the new value runs ($rc)" \
+check "D20 once the other make has ended (and past a reused pid, a stray file, a record without start): runs ($rc)" \
   test $rc -eq 0 -a "$(cat "$st")" = --b
-check "D20 the records of ended makes are dropped" test ! -e "$R/.options/users/$$" -a ! -e "$R/.options/users/$mpid"
+check "D20 the records of ended makes and stray files are dropped" test ! -e "$R/.options/users/$$" -a \
+  ! -e "$R/.options/users/$mpid" -a ! -e "$R/.options/users/12345.tmp" -a ! -e "$R/.options/users/999999999"
+# A refusal quotes the values as they are (backslashes included), and flock failing leaves the guard working, unlocked.
+printf 'start\t%s\nRDF_WINDOW\t\nRDF_WIDE_WINDOW\t1e-3 1e-1\nMEASURE_OPTS\t%s\nSERIES_OPTS\t\n' \
+  "$(sed 's/^.*) //' /proc/$$/stat | cut -d' ' -f20)" '--x\c --y' >"$R/.options/users/$$"  # this shell as a make
+mk MEASURE_OPTS=--b results; rc=$?
+check "D20 another value than a live record's: refused ($rc)" [ $rc -eq 2 ]
+check "D20 the refusal quotes a value with a backslash as it is" grep -qF -- "MEASURE_OPTS='--x\\c --y'" "$tmp/make.out"
+rm -f "$R/.options/users/$$"
+mkdir -p "$tmp/noflock"; printf '#!/bin/sh\nexit 1\n' >"$tmp/noflock/flock"; chmod +x "$tmp/noflock/flock"
+(cd "$root" && PATH=$tmp/noflock:$PATH make --no-print-directory -f pipeline/stage2.mk PROFILE=t BIN="$B" RUNS="$R" \
+  MEASURE_OPTS=--b results) >"$tmp/make.out" 2>&1; rc=$?
+check "D20 flock failing: the make runs ($rc)" [ $rc -eq 0 ]
+check "D20 flock failing: the make says the guard runs unlocked" has "$tmp/make.out" "option guard runs unlocked"
 
 # ---------------------------------------------------------------------------------------------- D13 sweep.sh submit
 sub() { (cd "$root" && env RUNS="$R" SBATCH="$B/sbatch" "$@" bash pipeline/slurm/sweep.sh submit t) >"$tmp/sub.out" 2>&1; }
