@@ -32,14 +32,9 @@ start_of() {
   sed 's/^.*) //' "/proc/$1/stat" 2>/dev/null | cut -d' ' -f20
 }
 
-value_of() {  # value_of NAME: the value this make asks for
-  case $1 in
-    RDF_WINDOW) printf '%s' "${RDF_WINDOW:-}" ;;
-    RDF_WIDE_WINDOW) printf '%s' "${RDF_WIDE_WINDOW:-}" ;;
-    MEASURE_OPTS) printf '%s' "${MEASURE_OPTS:-}" ;;
-    SERIES_OPTS) printf '%s' "${SERIES_OPTS:-}" ;;
-  esac
-}
+# The options, by name; each one's stamp is RUNS/.options/<name in lower case>.
+OPTIONS="RDF_WINDOW RDF_WIDE_WINDOW MEASURE_OPTS SERIES_OPTS"
+value_of() { eval "printf '%s' \"\${$1:-}\""; }  # value_of NAME (one of OPTIONS): the value this make asks for
 
 guarded() {
   me_start=$(start_of "$pid")
@@ -55,7 +50,7 @@ guarded() {
       rm -f "$rec"  # that make has ended (or its pid now belongs to another process)
       continue
     fi
-    for name in RDF_WINDOW RDF_WIDE_WINDOW MEASURE_OPTS SERIES_OPTS; do
+    for name in $OPTIONS; do
       mine=$(value_of "$name")
       theirs=$(sed -n "s/^$name\t//p" "$rec")
       if [ "$mine" != "$theirs" ]; then
@@ -69,11 +64,11 @@ guarded() {
   tmp=$dir/users/$pid.tmp
   {
     printf 'start\t%s\n' "$me_start"
-    for name in RDF_WINDOW RDF_WIDE_WINDOW MEASURE_OPTS SERIES_OPTS; do printf '%s\t%s\n' "$name" "$(value_of "$name")"; done
+    for name in $OPTIONS; do printf '%s\t%s\n' "$name" "$(value_of "$name")"; done
   } >"$tmp" && mv -f "$tmp" "$dir/users/$pid" || { echo "cannot write $dir/users/$pid"; exit 2; }
-  for pair in rdf_window:RDF_WINDOW rdf_wide_window:RDF_WIDE_WINDOW measure_opts:MEASURE_OPTS series_opts:SERIES_OPTS; do
-    f=$dir/${pair%%:*}
-    v=$(value_of "${pair#*:}")
+  for name in $OPTIONS; do
+    f=$dir/$(printf '%s' "$name" | tr '[:upper:]' '[:lower:]')
+    v=$(value_of "$name")
     if [ ! -f "$f" ] || [ "$(cat "$f")" != "$v" ]; then
       printf '%s' "$v" >"$f.tmp.$$" && mv -f "$f.tmp.$$" "$f" || { echo "cannot write $f"; exit 2; }
     fi

@@ -31,8 +31,7 @@ endif
 # Done before the plan is read, whose prerequisites name the stamps. MAKE_PID: this make's process (the parent of the
 # shell that $(shell) starts).
 MAKE_PID := $(shell echo $$PPID)
-OPTIONS_GUARD := $(shell RDF_WINDOW='$(subst ','\'',$(RDF_WINDOW))' RDF_WIDE_WINDOW='$(subst ','\'',$(RDF_WIDE_WINDOW))' \
-  MEASURE_OPTS='$(subst ','\'',$(MEASURE_OPTS))' SERIES_OPTS='$(subst ','\'',$(SERIES_OPTS))' \
+OPTIONS_GUARD := $(shell $(foreach o,RDF_WINDOW RDF_WIDE_WINDOW MEASURE_OPTS SERIES_OPTS,$(o)='$(subst ','\'',$($(o)))') \
   sh $(PIPE)/options_guard.sh '$(RUNS)' '$(MAKE_PID)')
 ifneq ($(OPTIONS_GUARD),)
 $(error $(OPTIONS_GUARD))

@@ -280,8 +280,7 @@ check "D20 another value than a live record's: refused ($rc)" [ $rc -eq 2 ]
 check "D20 the refusal quotes a value with a backslash as it is" grep -qF -- "MEASURE_OPTS='--x\\c --y'" "$tmp/make.out"
 rm -f "$R/.options/users/$$"
 mkdir -p "$tmp/noflock"; printf '#!/bin/sh\nexit 1\n' >"$tmp/noflock/flock"; chmod +x "$tmp/noflock/flock"
-(cd "$root" && PATH=$tmp/noflock:$PATH make --no-print-directory -f pipeline/stage2.mk PROFILE=t BIN="$B" RUNS="$R" \
-  MEASURE_OPTS=--b results) >"$tmp/make.out" 2>&1; rc=$?
+PATH=$tmp/noflock:$PATH mk MEASURE_OPTS=--b results; rc=$?
 check "D20 flock failing: the make runs ($rc)" [ $rc -eq 0 ]
 check "D20 flock failing: the make says the guard runs unlocked" has "$tmp/make.out" "option guard runs unlocked"
 
